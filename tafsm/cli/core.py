@@ -1,59 +1,26 @@
-"""The ``tafsm`` command.
-
-Exit codes everywhere: 0 as expected, 1 a property failed or there are findings, 2 a usage or
-model error.  ``--json`` prints the evidence objects (see ARCHITECTURE.md).
-"""
+"""The core commands: show, lint, run, check, synth, export, import and verify (the main job)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import sys
-from collections.abc import Sequence
 from typing import Any
 
-from . import __version__
-from .errors import ModelError, SupervisorError, TafsmError
-from .ir import Network
-
-EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
-
-
-class UsageError(TafsmError):
-    pass
-
-
-def _params(items: Sequence[str] | None) -> dict[str, int]:
-    out: dict[str, int] = {}
-    for it in items or ():
-        name, sep, val = it.partition("=")
-        if not sep or not name:
-            raise UsageError(f"--param takes name=value, got {it!r}")
-        try:
-            out[name.strip()] = int(val)
-        except ValueError:
-            raise UsageError(f"--param {name}: {val!r} is not an integer") from None
-    return out
-
-
-def _load(spec: str) -> Network:
-    from .loader import load_model
-
-    return load_model(spec)
-
-
-def _print_json(obj: Any) -> None:
-    print(json.dumps(obj, indent=2, sort_keys=True))
+from .. import __version__
+from ..errors import ModelError
+from ..ir import Network
+from ._common import (EXIT_FAIL, EXIT_OK, UsageError, load_model, parse_params, print_json,
+                      write_text)
 
 
 # ---- show -------------------------------------------------------------------------------
 
 
 def cmd_show(a: argparse.Namespace) -> int:
-    net = _load(a.model)
+    net = load_model(a.model)
     if a.json:
-        _print_json({"model": net.name, "model_sha256": net.sha256(), "ir": net.to_json()})
+        print_json({"model": net.name, "model_sha256": net.sha256(), "ir": net.to_json()})
     else:
         print(str(net))
     return EXIT_OK
@@ -63,9 +30,9 @@ def cmd_show(a: argparse.Namespace) -> int:
 
 
 def cmd_lint(a: argparse.Namespace) -> int:
-    from .lint import findings_json, lint
+    from ..lint import findings_json, lint
 
-    net = _load(a.model)
+    net = load_model(a.model)
     findings = lint(net)
     open_ = [f for f in findings if not f.waiver and f.severity in ("error", "warning")]
     if a.json:
@@ -83,9 +50,9 @@ def cmd_lint(a: argparse.Namespace) -> int:
 
 
 def cmd_run(a: argparse.Namespace) -> int:
-    from .runtime import Supervisor, frac_str
+    from ..runtime import Supervisor, frac_str
 
-    net = _load(a.model)
+    net = load_model(a.model)
     events = []
     for ev in a.event or ():
         t, sep, ch = ev.partition(":")
@@ -94,7 +61,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         events.append((t, ch))
     sink = open(a.trace, "w", encoding="utf-8") if a.trace else None
     try:
-        sup = Supervisor(net, _params(a.param), trace=sink)
+        sup = Supervisor(net, parse_params(a.param), trace=sink)
         res = sup.run(until=a.until, events=events, max_steps=a.max_steps)
     finally:
         if sink is not None:
@@ -112,7 +79,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         "safe_mode": sup.in_safe_mode,
     }
     if a.json:
-        _print_json(out)
+        print_json(out)
     else:
         for rec in sup.records:
             if rec["kind"] in ("edge", "input", "safe-mode"):
@@ -127,7 +94,7 @@ def cmd_run(a: argparse.Namespace) -> int:
 
 
 def _queries(net: Network, a: argparse.Namespace) -> list[Any]:
-    from .ir import Query
+    from ..ir import Query
 
     if a.query:
         return [Query(f"Q{i + 1}", q, None) for i, q in enumerate(a.query)]
@@ -184,8 +151,8 @@ def _exit_for(results: list[Any]) -> int:
 def cmd_check(a: argparse.Namespace) -> int:
     from verification.check import check_queries, report
 
-    net = _load(a.model)
-    params = _params(a.param)
+    net = load_model(a.model)
+    params = parse_params(a.param)
     opts: dict[str, Any] = {}
     if a.time_limit is not None:
         opts["time_limit"] = a.time_limit
@@ -206,15 +173,15 @@ def cmd_check(a: argparse.Namespace) -> int:
 def cmd_synth(a: argparse.Namespace) -> int:
     from verification import smt
 
-    net = _load(a.model)
+    net = load_model(a.model)
     names = [p for p in a.param if "=" not in p]
-    fixed = _params([p for p in a.param if "=" in p])
+    fixed = parse_params([p for p in a.param if "=" in p])
     if not names:
         raise UsageError("synth needs at least one --param NAME to synthesise")
     res = smt.synth(net, a.query, names, fixed)
     results = res if isinstance(res, list) else [res]
     if a.json:
-        _print_json([r.to_json() for r in results])
+        print_json([r.to_json() for r in results])
     else:
         for r in results:
             print(r)
@@ -224,41 +191,33 @@ def cmd_synth(a: argparse.Namespace) -> int:
 # ---- export / import --------------------------------------------------------------------
 
 
-def _write(text: str, path: str | None) -> None:
-    if path in (None, "-"):
-        sys.stdout.write(text)
-    else:
-        with open(path, "w", encoding="utf-8") as fh:  # type: ignore[arg-type]
-            fh.write(text)
-
-
 def cmd_export(a: argparse.Namespace) -> int:
-    net = _load(a.model)
+    net = load_model(a.model)
     if a.format == "uppaal":
-        from .export import to_uppaal_queries, to_uppaal_xml
+        from ..export import to_uppaal_queries, to_uppaal_xml
 
-        _write(to_uppaal_xml(net), a.output)
+        write_text(to_uppaal_xml(net), a.output)
         if a.output not in (None, "-"):
-            _write(to_uppaal_queries(net), os.path.splitext(a.output)[0] + ".q")
+            write_text(to_uppaal_queries(net), os.path.splitext(a.output)[0] + ".q")
     elif a.format == "tchecker":
-        from .export import to_tchecker
+        from ..export import to_tchecker
 
-        _write(to_tchecker(net), a.output)
+        write_text(to_tchecker(net), a.output)
     elif a.format == "smtlib":
         from verification import smt
 
         if not a.query:
             raise UsageError("export smtlib needs --query")
-        _write(smt.to_smtlib(net, a.query, _params(a.param)), a.output)
+        write_text(smt.to_smtlib(net, a.query, parse_params(a.param)), a.output)
     return EXIT_OK
 
 
 def cmd_import(a: argparse.Namespace) -> int:
-    from .io.uppaal import load_uppaal
+    from ..io.uppaal import load_uppaal
 
     net = load_uppaal(a.file)
     if a.json:
-        _print_json({"model": net.name, "model_sha256": net.sha256(), "ir": net.to_json()})
+        print_json({"model": net.name, "model_sha256": net.sha256(), "ir": net.to_json()})
     else:
         print(str(net))
     return EXIT_OK
@@ -288,10 +247,10 @@ def _robust_safety(net: Any, params: dict[str, int]) -> list[Any]:
 
 def cmd_verify(a: argparse.Namespace) -> int:
     """Lint, check the catalogue with every available engine, write the exports."""
-    from .lint import lint
+    from ..lint import lint
 
-    net = _load(a.model)
-    params = _params(a.param)
+    net = load_model(a.model)
+    params = parse_params(a.param)
     print(f"== tafsm {__version__}: {net.name} (sha256 {net.sha256()[:16]}), "
           f"time unit {net.time_unit}")
     findings = lint(net)
@@ -340,17 +299,17 @@ def cmd_verify(a: argparse.Namespace) -> int:
                 fh.write(report(net, results, params).dumps() + "\n")
     if a.out:
         try:
-            from .export import to_tchecker, to_uppaal_queries, to_uppaal_xml
+            from ..export import to_tchecker, to_uppaal_queries, to_uppaal_xml
         except ImportError:
             print("-- export: UPPAAL export not available")
         else:
             os.makedirs(a.out, exist_ok=True)
             base = os.path.join(a.out, net.name)
-            _write(to_uppaal_xml(net), base + ".xml")
-            _write(to_uppaal_queries(net), base + ".q")
+            write_text(to_uppaal_xml(net), base + ".xml")
+            write_text(to_uppaal_queries(net), base + ".q")
             written = [base + ".xml", base + ".q"]
             try:
-                _write(to_tchecker(net), base + ".tck")
+                write_text(to_tchecker(net), base + ".tck")
                 written.append(base + ".tck")
             except ModelError as exc:
                 print(f"-- export: TChecker refused: {exc}")
@@ -362,15 +321,8 @@ def cmd_verify(a: argparse.Namespace) -> int:
 # ---- argument parsing -------------------------------------------------------------------
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="tafsm",
-        description="Verified timed-automaton supervisors. MODEL is a built-in name "
-        "(vtxo, vtxo-paper), an UPPAAL .xml file, or a Python file defining a network.",
-    )
-    p.add_argument("--version", action="version", version=f"tafsm {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
-
+def register(sub: Any) -> None:
+    """Add the core sub-commands to the ``tafsm`` parser's sub-parsers."""
     s = sub.add_parser("show", help="print a model's declarations, locations and edges")
     s.add_argument("model")
     s.add_argument("--json", action="store_true")
@@ -430,27 +382,3 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--param", action="append", metavar="NAME=VALUE")
     s.add_argument("--out", default="tafsm-out", help="directory for reports and exports")
     s.set_defaults(fn=cmd_verify)
-    return p
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    try:
-        a = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
-        return int(exc.code or 0)
-    try:
-        return int(a.fn(a))
-    except (UsageError, ModelError) as exc:
-        print(f"tafsm: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except SupervisorError as exc:
-        print(f"tafsm: supervisor error: {exc}", file=sys.stderr)
-        return EXIT_FAIL
-    except TafsmError as exc:
-        print(f"tafsm: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
