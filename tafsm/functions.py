@@ -52,20 +52,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from .errors import ModelError, RangeError, SemanticsError
+from .expressions.carith import c_arith, c_compare, z3_c_div, z3_c_mod
+from .expressions.intervals import TOP
+from .expressions.z3terms import Leaf, Translator
 from .expr import (
-    And,
-    BinOp,
-    BoolConst,
     BoolExpr,
-    ClockConstraint,
-    Cmp,
     Index,
-    IntConst,
     IntExpr,
-    Neg,
-    Not,
-    Or,
-    Ref,
 )
 
 __all__ = [
@@ -731,53 +724,8 @@ def _sub(s: FStmt, depth: int) -> str:
 ValFn = Callable[[Any, Any], Any]  # (vals, frame) -> value
 
 
-def _c_div(a: int, b: int) -> int:
-    if b == 0:
-        raise SemanticsError("division by zero")
-    q = abs(a) // abs(b)
-    return q if (a >= 0) == (b > 0) else -q
-
-
-def _arith(op: str, a: int, b: int) -> int:
-    if op == "+":
-        return a + b
-    if op == "-":
-        return a - b
-    if op == "*":
-        return a * b
-    if op == "/":
-        return _c_div(a, b)
-    if op == "%":
-        return a - b * _c_div(a, b)
-    if op == "<<":
-        return a << b
-    if op == ">>":
-        return a >> b
-    if op == "&":
-        return a & b
-    if op == "|":
-        return a | b
-    if op == "^":
-        return a ^ b
-    if op == "<?":
-        return min(a, b)
-    if op == ">?":
-        return max(a, b)
-    raise ValueError(op)
-
-
-def _cmp(op: str, a: int, b: int) -> bool:
-    if op == "<":
-        return a < b
-    if op == "<=":
-        return a <= b
-    if op == "==":
-        return a == b
-    if op == "!=":
-        return a != b
-    if op == ">=":
-        return a >= b
-    return a > b
+_arith = c_arith
+_cmp = c_compare
 
 
 _COMPOUND = {"+=": "+", "-=": "-", "*=": "*", "/=": "/", "%=": "%", "|=": "|", "&=": "&",
@@ -1377,13 +1325,17 @@ class SymbolicEnv:
             self._scope = p.template
         return self
 
-    def int(self, e: IntExpr) -> Any:
+    def int_term(self, e: IntExpr) -> Any:
         """The Z3 integer term of an IR integer expression."""
         return self._as_int(self._ir(e, self._resolve))
 
-    def bool(self, e: BoolExpr) -> Any:
+    def bool_term(self, e: BoolExpr) -> Any:
         """The Z3 Boolean term of an IR data condition (no clock constraints)."""
         return self._as_bool(self._ir(e, self._resolve))
+
+    # The former names, kept while callers outside tafsm switch (they shadowed the builtins).
+    int = int_term
+    bool = bool_term
 
     def update(self, u: Any) -> None:
         """Apply an :class:`~tafsm.ir.Assign` or :class:`~tafsm.ir.Effect` to :attr:`vals`
@@ -1397,8 +1349,8 @@ class SymbolicEnv:
             if kind != "slot":
                 raise ModelError(f"assignment to '{base.name}', which is not a variable")
             off, decl = what
-            idx = self.int(tgt.index) if isinstance(tgt, Index) else None
-            v = self.int(u.value)
+            idx = self.int_term(tgt.index) if isinstance(tgt, Index) else None
+            v = self.int_term(u.value)
             self._write(self.vals, off, decl.size, idx, v, decl.lo, decl.hi)
             return
         if isinstance(u, Effect):
@@ -1532,57 +1484,52 @@ class SymbolicEnv:
         return kind, what
 
     # ---- IR expressions -----------------------------------------------------------------
-    def _ir(self, e: Any, resolve: Any) -> Any:
-        z3 = self.z3
-        if isinstance(e, IntConst):
-            return z3.IntVal(e.value)
-        if isinstance(e, BoolConst):
-            return z3.BoolVal(e.value)
-        if isinstance(e, Ref):
-            kind, what = self._name(e.name, resolve)
-            if kind == "term":
-                return what
-            if kind == "value":
-                return z3.IntVal(what)
-            if kind == "slot":
-                return self._under(self.vals[what[0]])
-            raise ModelError(f"'{e.name}' ({kind}) is not an integer")
-        if isinstance(e, Index):
-            kind, what = self._name(e.base.name, resolve)
-            idx = self._as_int(self._ir(e.index, resolve))
-            if kind == "value":
-                arr = [z3.IntVal(x) for x in what]
-                return self._read(arr, 0, len(arr), idx)
+    def _leaf(self, name: str, resolve: Any) -> Leaf:
+        """What ``name`` denotes on the current path (cells simplified under the path
+        condition, numerals as Python ints so that indices and divisors fold)."""
+        kind, what = self._name(name, resolve)
+        if kind == "term":
+            return Leaf((what,), (TOP,))
+        if kind == "value":
+            if isinstance(what, int):
+                return Leaf((what,), ((what, what),))
+            return Leaf(tuple(what), tuple((x, x) for x in what), True)
+        if kind == "slot":
             off, decl = what
-            return self._read(self.vals, off, decl.size, idx)
-        if isinstance(e, BinOp):
-            a = self._as_int(self._ir(e.left, resolve))
-            b = self._as_int(self._ir(e.right, resolve))
-            return self._arith(e.op, a, b)
-        if isinstance(e, Neg):
-            return -self._as_int(self._ir(e.arg, resolve))
-        if isinstance(e, Cmp):
-            a = self._as_int(self._ir(e.left, resolve))
-            b = self._as_int(self._ir(e.right, resolve))
-            return self._cmp(e.op, a, b)
-        if isinstance(e, (And, Or)):  # short-circuit, as the interpreter: later operands
-            if not e.args:               # are evaluated (and may raise) only when needed
-                return z3.BoolVal(isinstance(e, And))
-            saved = self.active
-            out = []
-            for x in e.args:
-                v = self._as_bool(self._ir(x, resolve))
-                out.append(v)
-                self.active = z3.And(self.active, v if isinstance(e, And) else z3.Not(v))
-            self.active = saved
-            return z3.And(*out) if isinstance(e, And) else z3.Or(*out)
-        if isinstance(e, Not):
-            return z3.Not(self._as_bool(self._ir(e.arg, resolve)))
-        if isinstance(e, (CInt, CBool)):
-            return self._fexpr(e.expr, resolve, None)
-        if isinstance(e, ClockConstraint):
-            raise ModelError(f"clock constraint '{e}' in a data condition")
-        raise ModelError(f"cannot encode {e!r}")
+            if decl.size is None:
+                return Leaf((self._lit(self._under(self.vals[off])),), (TOP,))
+            return Leaf(_PathCells(self, off, decl.size), (TOP,) * decl.size, True)
+        raise ModelError(f"'{name}' ({kind}) is not an integer")
+
+    def _lit(self, t: Any) -> Any:
+        z3 = self.z3
+        return t.as_long() if z3.is_int_value(t) else t
+
+    def _guard(self, cond: Any) -> None:
+        """Short-circuit hook of the translator: operands after the first of ``&&``/``||``
+        are evaluated under ``cond``."""
+        stack = self.__dict__.setdefault("_guards", [])
+        if cond is None:
+            self.active = stack.pop()
+        else:
+            stack.append(self.active)
+            self.active = self.z3.And(self.active, self.z3.BoolVal(cond) if isinstance(cond, bool)
+                                      else cond)
+
+    def _ir(self, e: Any, resolve: Any) -> Any:
+        """The Z3 term of an IR expression, by the shared translator
+        (:class:`tafsm.expressions.z3terms.Translator`); where it is undefined (a bad index,
+        a division by zero) the path fails (:attr:`ok`)."""
+        tr = Translator(lambda name: self._leaf(name, resolve),
+                        extension=lambda node: (self._fexpr(node.expr, resolve, None), True),
+                        on_guard=self._guard)
+        if isinstance(e, BoolExpr):
+            v, df = tr.bool_term(e)
+        else:
+            v, df, _ = tr.int_term(e)
+        if df is not True:
+            self._fail_unless(self._as_bool(df))
+        return v
 
     def _arith(self, op: str, a: Any, b: Any) -> Any:
         z3 = self.z3
@@ -1594,10 +1541,7 @@ class SymbolicEnv:
             return a * b
         if op in ("/", "%"):
             self._fail_unless(b != 0)
-            # C division truncates toward zero; z3's integer division is Euclidean
-            q = z3.If(a >= 0, z3.If(b > 0, a / b, -(a / -b)),
-                      z3.If(b > 0, -((-a) / b), (-a) / (-b)))
-            return q if op == "/" else a - b * q
+            return z3_c_div(a, b) if op == "/" else z3_c_mod(a, b)
         if op == "<?":
             return z3.If(a <= b, a, b)
         if op == ">?":
@@ -1875,6 +1819,23 @@ class SymbolicEnv:
             self.active = z3.simplify(z3.Or(exited, z3.And(self.active, z3.Not(c))))
             return
         raise ModelError(f"cannot encode statement {s!r}")
+
+
+class _PathCells:
+    """The cells of an array variable, read lazily on the current path (see ``_leaf``)."""
+
+    __slots__ = ("env", "off", "size")
+
+    def __init__(self, env: SymbolicEnv, off: int, size: int):
+        self.env, self.off, self.size = env, off, size
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __getitem__(self, k: int) -> Any:
+        if not 0 <= k < self.size:
+            raise IndexError(k)
+        return self.env._lit(self.env._under(self.env.vals[self.off + k]))
 
 
 def symbolic_call(fn: FunctionDef, arg_terms: Sequence[Any], env: SymbolicEnv) -> Any:

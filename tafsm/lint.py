@@ -38,23 +38,17 @@ import z3
 
 from .errors import SourceRef
 from .expr import (
-    And,
-    BinOp,
-    BoolConst,
     BoolExpr,
     ClockConstraint,
-    Cmp,
     Expr,
-    Index,
-    IntConst,
     IntExpr,
-    Neg,
-    Not,
-    Or,
     Ref,
     walk,
 )
-from .ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
+from .ir import Assign, Edge, Effect, Network, Reset, Template
+from .expressions.bindings import ArgBinding, ConstBinding, ParamBinding, VarBinding, resolve
+from .expressions.intervals import TOP, Interval, interval, select
+from .expressions.z3terms import Leaf, Translator, Unsupported, as_bool_term
 from .names import lookup
 
 __all__ = ["Finding", "lint", "CHECKS", "findings_json"]
@@ -86,113 +80,84 @@ def _edge_name(t: Template, i: int) -> str:
     return f"{t.name}.{e.name or f'e{i}'} ({e.source} -> {e.target})"
 
 
-# ---- Z3 translation (lint-local: guards of one template, symbolic everything) -------------
+# ---- Z3 questions (the shared translator; data and parameters free over declared ranges) ----
+
+#: Deterministic Z3 resource limit of one lint satisfiability question (a finding must not
+#: depend on the machine's speed); the wall-clock timeout is only an outer guard.
+SAT_RLIMIT = 5_000_000
+SAT_TIMEOUT_MS = 20_000
 
 
 class _Z3:
-    """Translates one template's guards and invariants to Z3 with symbolic data."""
+    """One template's guards and invariants as Z3 formulas with symbolic data: every integer,
+    parameter and template argument is a free symbol over its declared range, clocks are
+    non-negative reals (by :class:`tafsm.expressions.z3terms.Translator`)."""
 
     def __init__(self, net: Network, t: Template):
         self.net, self.t = net, t
-        self.vars: dict[str, z3.ArithRef] = {}
         self.side: list[z3.BoolRef] = []
+        self._leaves: dict[str, Leaf] = {}
+        self._clock_vars: dict[str, z3.ArithRef] = {}
+        self.tr = Translator(self._leaf, clock=self._clock)
 
-    def _sym(self, name: str) -> z3.ArithRef:
-        if name in self.vars:
-            return self.vars[name]
-        r = lookup(self.net, self.t, name)
-        kind, decl = r if r is not None else ("int", None)
-        if kind == "clock":
-            v = z3.Real(f"clk_{name}")
-            self.side.append(v >= 0)
-        else:
-            v = z3.Int(f"{kind}_{name}")
-            if kind in ("int", "param", "arg"):
-                self.side.append(z3.And(v >= decl.lo, v <= decl.hi))  # type: ignore[union-attr]
-            elif kind == "const" and isinstance(decl.value, int):  # type: ignore[union-attr]
-                self.side.append(v == decl.value)  # type: ignore[union-attr]
-        self.vars[name] = v
+    def _symbol(self, name: str, kind: str, lo: int, hi: int) -> z3.ArithRef:
+        v = z3.Int(f"{kind}_{name}")
+        self.side.append(z3.And(v >= lo, v <= hi))
         return v
 
-    def cell(self, name: str, idx: z3.ArithRef) -> z3.ArithRef:
-        r = lookup(self.net, self.t, name)
-        assert r is not None
-        kind, decl = r
-        if kind == "const":
-            vals = decl.value  # type: ignore[union-attr]
-            out: z3.ArithRef = z3.IntVal(vals[-1])
-            for k in range(len(vals) - 2, -1, -1):
-                out = z3.If(idx == k, z3.IntVal(vals[k]), out)
-            self.side.append(z3.And(idx >= 0, idx < len(vals)))
-            return out
-        assert isinstance(decl, IntDecl)
-        cells = [self._sym(f"{name}[{k}]") for k in range(decl.size or 1)]
-        for c in cells:
-            self.side.append(z3.And(c >= decl.lo, c <= decl.hi))
-        out = cells[-1]
-        for k in range(len(cells) - 2, -1, -1):
-            out = z3.If(idx == k, cells[k], out)
-        self.side.append(z3.And(idx >= 0, idx < len(cells)))
-        return out
+    def _leaf(self, name: str) -> Leaf:
+        hit = self._leaves.get(name)
+        if hit is not None:
+            return hit
+        b = resolve(self.net, self.t, name)
+        if isinstance(b, ConstBinding):
+            v = b.value
+            lf = Leaf((v,), ((v, v),)) if isinstance(v, int) else \
+                Leaf(tuple(v), tuple((x, x) for x in v), True)
+        elif isinstance(b, VarBinding):
+            d = b.decl
+            if d.size is None:
+                lf = Leaf((self._symbol(name, "int", d.lo, d.hi),), ((d.lo, d.hi),))
+            else:
+                lf = Leaf(tuple(self._symbol(f"{name}[{k}]", "int", d.lo, d.hi)
+                                for k in range(d.size)), ((d.lo, d.hi),) * d.size, True)
+        elif isinstance(b, (ParamBinding, ArgBinding)):
+            lo, hi = b.decl.lo, b.decl.hi
+            lf = Leaf((self._symbol(name, b.kind, lo, hi),), ((lo, hi),))
+        else:
+            raise Unsupported(f"'{name}' is not an integer here")
+        self._leaves[name] = lf
+        return lf
 
-    def int(self, e: IntExpr) -> z3.ArithRef:
-        if isinstance(e, IntConst):
-            return z3.IntVal(e.value)
-        if isinstance(e, Ref):
-            return self._sym(e.name)
-        if isinstance(e, Index):
-            return self.cell(e.base.name, self.int(e.index))
-        if isinstance(e, BinOp):
-            a, b = self.int(e.left), self.int(e.right)
-            if e.op == "+":
-                return a + b
-            if e.op == "-":
-                return a - b
-            if e.op == "*":
-                return a * b
-            q = z3.If((a >= 0) == (b > 0), z3.Abs(a) / z3.Abs(b), -(z3.Abs(a) / z3.Abs(b)))
-            return q if e.op == "/" else a - b * q
-        if isinstance(e, Neg):
-            return -self.int(e.arg)
-        raise _Unsupported(str(e))
+    def _clock(self, name: str) -> z3.ArithRef:
+        v = self._clock_vars.get(name)
+        if v is None:
+            v = self._clock_vars[name] = z3.Real(f"clk_{name}")
+            self.side.append(v >= 0)
+        return v
 
-    def bool(self, e: BoolExpr) -> z3.BoolRef:
-        if isinstance(e, BoolConst):
-            return z3.BoolVal(e.value)
-        if isinstance(e, Cmp):
-            a, b = self.int(e.left), self.int(e.right)
-            return {"<": a < b, "<=": a <= b, "==": a == b, "!=": a != b,
-                    ">=": a >= b, ">": a > b}[e.op]
-        if isinstance(e, ClockConstraint):
-            lhs = self._sym(e.x.name) - (self._sym(e.y.name) if e.y is not None else 0)
-            b = self.int(e.bound)
-            return {"<": lhs < b, "<=": lhs <= b, "==": lhs == b, ">=": lhs >= b,
-                    ">": lhs > b}[e.op]
-        if isinstance(e, And):
-            return z3.And([self.bool(a) for a in e.args])
-        if isinstance(e, Or):
-            return z3.Or([self.bool(a) for a in e.args])
-        if isinstance(e, Not):
-            return z3.Not(self.bool(e.arg))
-        raise _Unsupported(str(e))
+    def holds(self, e: BoolExpr) -> z3.BoolRef:
+        """``e`` holds (and is defined: a guard that raises does not let an edge fire)."""
+        v, df = self.tr.bool_term(e)
+        return z3.And(as_bool_term(v), as_bool_term(df))
 
     def guard(self, e: Edge) -> z3.BoolRef:
-        return z3.And([self.bool(c) for c in e.clock_guard] + [self.bool(e.data_guard)])
+        return z3.And([self.holds(c) for c in e.clock_guard] + [self.holds(e.data_guard)])
 
     def inv(self, loc_name: str) -> z3.BoolRef:
         loc = self.t.location(loc_name)
-        return z3.And([self.bool(c) for c in loc.invariant])
+        return z3.And([self.holds(c) for c in loc.invariant])
 
     def sat(self, *fs: z3.BoolRef) -> bool | None:
         s = z3.Solver()
-        s.set("timeout", 2000)
+        s.set("rlimit", SAT_RLIMIT)
+        s.set("timeout", SAT_TIMEOUT_MS)
         s.add(*fs, *self.side)
         r = s.check()
         return None if r == z3.unknown else r == z3.sat
 
 
-class _Unsupported(Exception):
-    pass
+_Unsupported = Unsupported
 
 
 # ---- helpers ----------------------------------------------------------------------------
@@ -224,45 +189,17 @@ def _resets(e: Edge) -> set[str]:
 
 def _min_value(net: Network, t: Template, e: IntExpr) -> int | None:
     """A lower bound of ``e`` over declared ranges (None if unknown)."""
-    lo_hi = _interval(net, t, e)
-    return None if lo_hi is None else lo_hi[0]
+    return interval(e, lambda name, idx: _bounds(net, t, name, idx))[0]
 
 
-def _interval(net: Network, t: Template, e: IntExpr) -> tuple[int, int] | None:
-    if isinstance(e, IntConst):
-        return e.value, e.value
-    if isinstance(e, Ref):
-        r = lookup(net, t, e.name)
-        if r is None:
-            return None
-        kind, d = r
-        if kind == "const" and isinstance(d.value, int):  # type: ignore[union-attr]
-            return d.value, d.value  # type: ignore[union-attr]
-        if kind in ("int", "param", "arg"):
-            return d.lo, d.hi  # type: ignore[union-attr]
-        return None
-    if isinstance(e, Index):
-        r = lookup(net, t, e.base.name)
-        if r is None:
-            return None
-        kind, d = r
-        if kind == "const":
-            return min(d.value), max(d.value)  # type: ignore[union-attr]
-        return d.lo, d.hi  # type: ignore[union-attr]
-    if isinstance(e, BinOp) and e.op in "+-*":
-        a, b = _interval(net, t, e.left), _interval(net, t, e.right)
-        if a is None or b is None:
-            return None
-        if e.op == "+":
-            return a[0] + b[0], a[1] + b[1]
-        if e.op == "-":
-            return a[0] - b[1], a[1] - b[0]
-        prods = [x * y for x in a for y in b]
-        return min(prods), max(prods)
-    if isinstance(e, Neg):
-        a = _interval(net, t, e.arg)
-        return None if a is None else (-a[1], -a[0])
-    return None
+def _bounds(net: Network, t: Template, name: str, idx: Interval | None) -> Interval:
+    b = resolve(net, t, name)
+    if isinstance(b, ConstBinding):
+        v = b.value
+        return (v, v) if isinstance(v, int) else select([(x, x) for x in v], idx or TOP)
+    if isinstance(b, (VarBinding, ParamBinding, ArgBinding)):
+        return b.decl.lo, b.decl.hi
+    return TOP
 
 
 # ---- the checks -------------------------------------------------------------------------

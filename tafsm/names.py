@@ -10,6 +10,7 @@ import keyword
 import re
 from typing import Union
 
+from .expressions.bindings import resolve
 from .ir import ChannelDecl, ClockDecl, ConstDecl, IntDecl, Network, ParamDecl, Template, TemplateArg
 
 __all__ = ["Decl", "lookup", "all_names", "IDENT", "RESERVED"]
@@ -34,37 +35,17 @@ RESERVED = frozenset(
 def lookup(net: Network, template: Template | None, name: str) -> tuple[str, Decl] | None:
     """What ``name`` means in ``template`` (or globally): ``(kind, declaration)`` or None.
 
-    ``kind`` is one of ``clock``, ``int``, ``const``, ``param``, ``arg``, ``channel``.
+    ``kind`` is one of ``clock``, ``int``, ``const``, ``param``, ``arg``, ``channel``.  The
+    rule is :func:`tafsm.expressions.bindings.resolve` (which returns a typed binding); this
+    pair form is kept for callers that only need the kind and the declaration.
+
+    >>> from tafsm.models import fischer
+    >>> net = fischer.build(n=2, k=2)
+    >>> lookup(net, net.template("P"), "pid")[0]
+    'arg'
     """
-    if template is not None:
-        for a in template.args:
-            if a.name == name:
-                return ("arg", a)
-        for c in template.clocks:
-            if c.name == name:
-                return ("clock", c)
-        for i in template.ints:
-            if i.name == name:
-                return ("int", i)
-        for k in template.consts:
-            if k.name == name:
-                return ("const", k)
-    for c in net.clocks:
-        if c.name == name:
-            return ("clock", c)
-    for i in net.ints:
-        if i.name == name:
-            return ("int", i)
-    for k in net.consts:
-        if k.name == name:
-            return ("const", k)
-    for p in net.params:
-        if p.name == name:
-            return ("param", p)
-    for ch in net.channels:
-        if ch.name == name:
-            return ("channel", ch)
-    return None
+    b = resolve(net, template, name)
+    return None if b is None else (b.kind, b.decl)
 
 
 def all_names(net: Network, template: Template | None) -> list[str]:

@@ -119,7 +119,9 @@ from tafsm.expr import (
     walk,
 )
 from tafsm.ir import Network, Query, Template
-from tafsm.semantics import Constraint, System, atom_constraints, c_div, c_mod
+from tafsm.expressions.carith import c_arith
+from tafsm.expressions.intervals import TOP, Interval, interval, select
+from tafsm.semantics import Constraint, System, atom_constraints
 
 __all__ = [
     "ClockAtom",
@@ -427,7 +429,7 @@ def _fold(op: str, a: IntExpr, b: IntExpr) -> IntExpr:
             return IntConst(x * y)
         if y == 0:
             raise ZeroDivisionError
-        return IntConst(c_div(x, y) if op == "/" else c_mod(x, y))
+        return IntConst(c_arith(op, x, y))
     if op in "+-" and isinstance(b, IntConst) and b.value == 0:
         return a
     if op == "+" and isinstance(a, IntConst) and a.value == 0:
@@ -1102,51 +1104,24 @@ def query_resolver(system: System) -> Callable[[str], tuple[str, object]]:
 
 def int_range(e: IntExpr, resolve: Callable[[str], tuple[str, object]]) -> tuple[int, int]:
     """Interval ``[lo, hi]`` of an integer expression when every variable ranges over its
-    declared range (constants and parameters at their values); an over-approximation."""
-    if isinstance(e, IntConst):
-        return e.value, e.value
-    if isinstance(e, Ref):
-        kind, what = resolve(e.name)
+    declared range (constants and parameters at their values); an over-approximation by the
+    shared analysis :func:`tafsm.expressions.intervals.interval`."""
+
+    def bounds(name: str, idx: Interval | None) -> Interval:
+        kind, what = resolve(name)
+        if kind == "slot":
+            decl = what[1]  # type: ignore[index]
+            return decl.lo, decl.hi
         if kind == "value" and isinstance(what, int):
             return what, what
-        if kind == "slot":
-            decl = what[1]  # type: ignore[index]
-            return decl.lo, decl.hi
         if kind == "value":
-            return min(what), max(what)  # type: ignore[type-var]
-        raise ModelError(f"'{e.name}' cannot be used as an integer")
-    if isinstance(e, Index):
-        kind, what = resolve(e.base.name)
-        if kind == "slot":
-            decl = what[1]  # type: ignore[index]
-            return decl.lo, decl.hi
-        arr = tuple(what)  # type: ignore[arg-type]
-        lo, hi = int_range(e.index, resolve)
-        cells = arr[max(lo, 0): min(hi, len(arr) - 1) + 1] or arr
-        return min(cells), max(cells)
-    if isinstance(e, Neg):
-        lo, hi = int_range(e.arg, resolve)
-        return -hi, -lo
-    if isinstance(e, BinOp):
-        a = int_range(e.left, resolve)
-        b = int_range(e.right, resolve)
-        if e.op == "+":
-            return a[0] + b[0], a[1] + b[1]
-        if e.op == "-":
-            return a[0] - b[1], a[1] - b[0]
-        if e.op == "*":
-            ps = [x * y for x in a for y in b]
-            return min(ps), max(ps)
-        m = max(abs(a[0]), abs(a[1]))
-        if e.op == "/":
-            if b[0] > 0 or b[1] < 0:
-                ps = [c_div(x, y) for x in a for y in b]
-                return min(ps), max(ps)
-            return -m, m
-        d = max(abs(b[0]), abs(b[1]))
-        lim = min(m, max(d - 1, 0))
-        return (-lim if a[0] < 0 else 0), (lim if a[1] > 0 else 0)
-    raise ModelError(f"cannot bound integer expression {e!r}")
+            return select([(x, x) for x in what], idx or TOP)  # type: ignore[union-attr]
+        raise ModelError(f"'{name}' cannot be used as an integer")
+
+    lo, hi = interval(e, bounds)
+    # every leaf is bounded: an unbounded end comes only from an operation that always raises
+    # (a divisor that is exactly 0), where any interval is sound
+    return (0 if lo is None else lo), (0 if hi is None else hi)
 
 
 @dataclass(frozen=True)

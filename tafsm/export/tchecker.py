@@ -47,7 +47,6 @@ from ..expr import (
     ClockConstraint,
     Cmp,
     Index,
-    IntConst,
     IntExpr,
     Neg,
     Not,
@@ -56,7 +55,8 @@ from ..expr import (
 )
 from ..functions import CBool, CInt
 from ..ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
-from ..semantics import c_div, c_mod
+from ..expressions.carith import c_compare
+from ..expressions.intervals import TOP, Interval, constant, interval, select
 from . import ExportError
 
 __all__ = ["to_tchecker", "MAX_DNF"]
@@ -108,62 +108,33 @@ class _Proc:
         return w if e is None else f"{w}, edge {e.label()}"
 
     # ---- integer terms ------------------------------------------------------------------
+    def _bounds(self, name: str, idx: Interval | None, ranges: bool) -> Interval:
+        """Bounds of a name for the shared interval analysis: constants and arguments are
+        points; variables are their declared range (``ranges``) or unknown (folding)."""
+        v = self.value(name)
+        if isinstance(v, int):
+            return v, v
+        if isinstance(v, tuple):
+            if idx is not None and idx[0] is not None and idx[0] == idx[1] \
+                    and not 0 <= idx[0] < len(v):
+                raise ExportError(f"index {idx[0]} out of bounds for {name}[{len(v)}]",
+                                  self.where())
+            return select([(x, x) for x in v], idx or TOP)
+        if not ranges:
+            return TOP
+        _, d = self.var(name)
+        return d.lo, d.hi
+
+    def _zero(self, e: BinOp) -> None:
+        raise ExportError(f"division by zero in '{e}'", self.where())
+
     def const(self, e: IntExpr) -> int | None:
         """The value of ``e`` if it does not depend on variables."""
-        if isinstance(e, IntConst):
-            return e.value
-        if isinstance(e, Ref):
-            v = self.value(e.name)
-            return v if isinstance(v, int) else None
-        if isinstance(e, Index):
-            arr = self.value(e.base.name)
-            i = self.const(e.index)
-            if isinstance(arr, tuple) and i is not None:
-                if not 0 <= i < len(arr):
-                    raise ExportError(f"index {i} out of bounds for {e.base.name}[{len(arr)}]",
-                                      self.where())
-                return arr[i]
-            return None
-        if isinstance(e, Neg):
-            a = self.const(e.arg)
-            return None if a is None else -a
-        if isinstance(e, BinOp):
-            a, b = self.const(e.left), self.const(e.right)
-            if a is None or b is None:
-                return None
-            if e.op in "/%" and b == 0:
-                raise ExportError(f"division by zero in '{e}'", self.where())
-            return {"+": a + b, "-": a - b, "*": a * b}.get(e.op) if e.op in "+-*" else (
-                c_div(a, b) if e.op == "/" else c_mod(a, b))
-        return None
+        return constant(e, lambda n, i: self._bounds(n, i, False), self._zero)
 
     def interval(self, e: IntExpr) -> tuple[int, int] | None:
-        v = self.const(e)
-        if v is not None:
-            return v, v
-        if isinstance(e, Ref):
-            _, d = self.var(e.name)
-            return d.lo, d.hi
-        if isinstance(e, Index):
-            arr = self.value(e.base.name)
-            if isinstance(arr, tuple):
-                return min(arr), max(arr)
-            _, d = self.var(e.base.name)
-            return d.lo, d.hi
-        if isinstance(e, Neg):
-            a = self.interval(e.arg)
-            return None if a is None else (-a[1], -a[0])
-        if isinstance(e, BinOp) and e.op in "+-*":
-            a, b = self.interval(e.left), self.interval(e.right)
-            if a is None or b is None:
-                return None
-            if e.op == "+":
-                return a[0] + b[0], a[1] + b[1]
-            if e.op == "-":
-                return a[0] - b[1], a[1] - b[0]
-            ps = [x * y for x in a for y in b]
-            return min(ps), max(ps)
-        return None
+        lo, hi = interval(e, lambda n, i: self._bounds(n, i, True), self._zero)
+        return None if lo is None or hi is None else (lo, hi)
 
     def term(self, e: IntExpr, where: str) -> str:
         if isinstance(e, (CInt, CBool)):
@@ -211,9 +182,7 @@ class _Proc:
             op = NEGATE[g.op] if neg else g.op
             a, b = self.const(g.left), self.const(g.right)
             if a is not None and b is not None:
-                from ..functions import _cmp
-
-                return [[]] if _cmp(op, a, b) else []
+                return [[]] if c_compare(op, a, b) else []
             return [[Cmp(op, g.left, g.right)]]
         if isinstance(g, (And, Or)):
             conj = isinstance(g, And) != neg

@@ -69,6 +69,8 @@ from ..expr import (
     Ref,
     walk,
 )
+from ..expressions.carith import c_arith, c_compare
+from ..expressions.intervals import iv_arith, iv_neg
 from ..functions import (
     INT_MAX,
     INT_MIN,
@@ -381,13 +383,9 @@ class _Importer:
             if e.op == "imply":
                 return int((not a) or bool(b))
             if e.op in ("<", "<=", "==", "!=", ">=", ">"):
-                from ..functions import _cmp
-
-                return int(_cmp(e.op, a, b))
-            from ..functions import _arith
-
+                return int(c_compare(e.op, a, b))
             try:
-                return _arith(e.op, a, b)
+                return c_arith(e.op, a, b)
             except (SemanticsError, ValueError) as exc:  # division by zero, negative shift
                 self.fail(f"{exc} in constant '{C.print_expr(e)}'", line)
         if isinstance(e, C.Ternary):
@@ -1540,19 +1538,15 @@ class _FunctionBuilder:
             if s is not None and s.kind == "const" and isinstance(s.info, tuple):
                 return min(s.info), max(s.info)
             return None
-        if isinstance(e, FBin) and e.op in ("+", "-", "*"):
+        if isinstance(e, FBin) and e.op in ("+", "-", "*", "/", "%", "<?", ">?"):
             a, b = self._interval(e.left), self._interval(e.right)
             if a is None or b is None:
                 return None
-            if e.op == "+":
-                return a[0] + b[0], a[1] + b[1]
-            if e.op == "-":
-                return a[0] - b[1], a[1] - b[0]
-            prods = [x * y for x in a for y in b]
-            return min(prods), max(prods)
+            lo, hi = iv_arith(e.op, a, b)  # the shared interval arithmetic (C division)
+            return None if lo is None or hi is None else (lo, hi)
         if isinstance(e, FUn) and e.op == "-":
             a = self._interval(e.arg)
-            return None if a is None else (-a[1], -a[0])
+            return None if a is None else iv_neg(a)  # type: ignore[return-value]
         return None
 
     def _writes_slot(self, x: Any, slot: int) -> bool:

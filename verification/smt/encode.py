@@ -52,20 +52,32 @@ import z3
 from tafsm.errors import ModelError
 from tafsm.expr import (
     And,
-    BinOp,
     BoolConst,
     BoolExpr,
     ClockConstraint,
     Cmp,
     Index,
-    IntConst,
     IntExpr,
-    Neg,
     Not,
     Or,
-    Ref,
 )
 from tafsm.expr import walk
+from tafsm.expressions.intervals import Interval
+from tafsm.expressions.intervals import within as _within
+from tafsm.expressions.z3terms import (
+    Leaf,
+    Translator,
+    Unsupported,
+    as_bool_term,
+    as_term,
+    t_and,
+    t_cmp,
+    t_eq,
+    t_implies,
+    t_ite,
+    t_not,
+    t_or,
+)
 from tafsm.functions import CBool, CInt, CStmt, SymbolicEnv
 from tafsm.ir import Assign, Effect, Network, Reset, Template
 from tafsm.names import lookup
@@ -90,7 +102,6 @@ _CODE_RAISES = ("(C-like code: out-of-range value or index, division by zero, ne
 
 Val = int | z3.ArithRef
 Cond = bool | z3.BoolRef
-Interval = tuple[int | None, int | None]
 
 
 class EncodingLimit(Exception):
@@ -98,138 +109,17 @@ class EncodingLimit(Exception):
 
 
 # --------------------------------------------------------------------------------------------
-# small helpers over "Python value or Z3 term"
+# small helpers over "Python value or Z3 term" (the shared ones of the IR-to-Z3 translator)
 
-
-def _t(v: Val) -> z3.ArithRef:
-    return z3.IntVal(v) if isinstance(v, int) else v
-
-
-def _b(c: Cond) -> z3.BoolRef:
-    return z3.BoolVal(c) if isinstance(c, bool) else c
-
-
-def _and(*cs: Cond) -> Cond:
-    out = []
-    for c in cs:
-        if c is True:
-            continue
-        if c is False:
-            return False
-        out.append(c)
-    if not out:
-        return True
-    return out[0] if len(out) == 1 else z3.And(*out)
-
-
-def _or(*cs: Cond) -> Cond:
-    out = []
-    for c in cs:
-        if c is False:
-            continue
-        if c is True:
-            return True
-        out.append(c)
-    if not out:
-        return False
-    return out[0] if len(out) == 1 else z3.Or(*out)
-
-
-def _not(c: Cond) -> Cond:
-    if isinstance(c, bool):
-        return not c
-    return z3.Not(c)
-
-
-def _implies(a: Cond, b: Cond) -> Cond:
-    if a is False or b is True:
-        return True
-    if a is True:
-        return b
-    if b is False:
-        return _not(a)
-    return z3.Implies(a, b)
-
-
-def _ite(c: Cond, a: Val, b: Val) -> Val:
-    if c is True:
-        return a
-    if c is False:
-        return b
-    if isinstance(a, int) and isinstance(b, int) and a == b:
-        return a
-    return z3.If(c, _t(a), _t(b))
-
-
-def _eq(a: Val, b: Val) -> Cond:
-    if isinstance(a, int) and isinstance(b, int):
-        return a == b
-    return _t(a) == _t(b)
-
-
-def _cmp(op: str, a: Val, b: Val) -> Cond:
-    if isinstance(a, int) and isinstance(b, int):
-        return {"<": a < b, "<=": a <= b, "==": a == b, "!=": a != b, ">=": a >= b, ">": a > b}[op]
-    a, b = _t(a), _t(b)
-    if op == "<":
-        return a < b
-    if op == "<=":
-        return a <= b
-    if op == "==":
-        return a == b
-    if op == "!=":
-        return a != b
-    if op == ">=":
-        return a >= b
-    return a > b
-
-
-def _iv_add(a: Interval, b: Interval) -> Interval:
-    lo = None if a[0] is None or b[0] is None else a[0] + b[0]
-    hi = None if a[1] is None or b[1] is None else a[1] + b[1]
-    return lo, hi
-
-
-def _iv_neg(a: Interval) -> Interval:
-    return (None if a[1] is None else -a[1], None if a[0] is None else -a[0])
-
-
-def _iv_mul(a: Interval, b: Interval) -> Interval:
-    if None in a or None in b:
-        return None, None
-    ps = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]  # type: ignore[operator]
-    return min(ps), max(ps)
-
-
-def _within(iv: Interval, lo: int, hi: int) -> bool:
-    return iv[0] is not None and iv[1] is not None and lo <= iv[0] and iv[1] <= hi
-
-
-def c_div_z3(a: Val, b: Val) -> Val:
-    """C division (truncation toward zero) on Z3 integers."""
-    if isinstance(a, int) and isinstance(b, int):
-        if b == 0:
-            return 0
-        q = abs(a) // abs(b)
-        return q if (a >= 0) == (b > 0) else -q
-    at, bt = _t(a), _t(b)
-    if isinstance(b, int):
-        if b > 0:
-            return z3.If(at >= 0, at / b, -((-at) / b))
-        if b < 0:
-            return z3.If(at >= 0, -(at / (-b)), (-at) / (-b))
-        return z3.IntVal(0)
-    absa = z3.If(at >= 0, at, -at)
-    absb = z3.If(bt >= 0, bt, -bt)
-    q = absa / absb
-    return z3.If((at >= 0) == (bt > 0), q, -q)
-
-
-def c_mod_z3(a: Val, b: Val) -> Val:
-    q = c_div_z3(a, b)
-    if isinstance(a, int) and isinstance(b, int) and isinstance(q, int):
-        return a - b * q
-    return _t(a) - _t(b) * _t(q)
+_t = as_term
+_b = as_bool_term
+_and = t_and
+_or = t_or
+_not = t_not
+_implies = t_implies
+_ite = t_ite
+_eq = t_eq
+_cmp = t_cmp
 
 
 def _lit_int(t: Any) -> Val:
@@ -469,9 +359,9 @@ class Encoding:
             return hit[0], hit[1]
         env = self._code_env(sc, V)
         if isinstance(e, CInt):
-            val: Any = _lit_int(z3.simplify(env.int(e)))
+            val: Any = _lit_int(z3.simplify(env.int_term(e)))
         else:
-            val = _lit_bool(env.bool(e))
+            val = _lit_bool(env.bool_term(e))
         df = _lit_bool(z3.And(env.ok, env.complete))
         self._code_cache[key] = (val, df, e, tuple(V))  # e and V kept alive: ids stay valid
         return val, df
@@ -490,133 +380,47 @@ class Encoding:
                 out.append(_lit_int(new))
         return out, _lit_bool(z3.And(env.ok, env.complete))
 
+    def _translator(self, sc: _Scope, V: Sequence[Val]) -> Translator:
+        """The shared IR-to-Z3 translator over cells ``V`` in ``sc``'s scope."""
+
+        def leaf(name: str) -> Leaf:
+            kind, what = sc.resolve(name)
+            if kind == "value":
+                if isinstance(what, int):
+                    return Leaf((what,), ((what, what),))
+                return Leaf(tuple(what), tuple((c, c) for c in what), True)
+            if kind == "param":
+                return Leaf((self.param_terms[what],), (self._param_interval(what),))
+            if kind == "slot":
+                off, d = what
+                if d.size is None:
+                    return Leaf((V[off],), ((d.lo, d.hi),))
+                return Leaf(tuple(V[off:off + d.size]), ((d.lo, d.hi),) * d.size, True)
+            raise ModelError(f"'{name}' ({kind}) cannot be used as an integer")
+
+        return Translator(leaf, extension=lambda node: self._code_value(node, sc, V))
+
     def int_expr(self, e: IntExpr, sc: _Scope, V: Sequence[Val]) -> tuple[Val, Cond, Interval]:
         """``(value, defined, interval)`` of an integer expression over cells ``V``.
 
         ``defined`` is False where the semantics would raise (index out of bounds, division
         by zero); ``interval`` is a static range of the value (None for unbounded).
         """
-        if isinstance(e, IntConst):
-            return e.value, True, (e.value, e.value)
-        if isinstance(e, Ref):
-            kind, what = sc.resolve(e.name)
-            if kind == "value":
-                if not isinstance(what, int):
-                    raise ModelError(f"array '{e.name}' used without an index")
-                return what, True, (what, what)
-            if kind == "param":
-                return self.param_terms[what], True, self._param_interval(what)
-            if kind == "slot":
-                off, d = what
-                return V[off], True, (d.lo, d.hi)
-            raise ModelError(f"'{e.name}' ({kind}) cannot be used as an integer")
-        if isinstance(e, Index):
-            kind, what = sc.resolve(e.base.name)
-            iv_, idef, iiv = self.int_expr(e.index, sc, V)
-            if kind == "value":
-                cells: list[Val] = list(what)
-                ivs = [(c, c) for c in what]
-            elif kind == "slot":
-                off, d = what
-                cells = [V[off + k] for k in range(d.size)]
-                ivs = [(d.lo, d.hi)] * d.size
-            else:
-                raise ModelError(f"'{e.base.name}' ({kind}) cannot be indexed")
-            n = len(cells)
-            lo = 0 if iiv[0] is None else max(0, iiv[0])
-            hi = n - 1 if iiv[1] is None else min(n - 1, iiv[1])
-            inb: Cond = True if _within(iiv, 0, n - 1) else _and(_cmp(">=", iv_, 0), _cmp("<", iv_, n))
-            if isinstance(iv_, int):
-                if 0 <= iv_ < n:
-                    return cells[iv_], idef, ivs[iv_]
-                return 0, False, (0, 0)
-            if lo > hi:
-                return 0, False, (0, 0)
-            val: Val = cells[hi]
-            for k in range(hi - 1, lo - 1, -1):
-                val = _ite(_eq(iv_, k), cells[k], val)
-            sub = ivs[lo:hi + 1]
-            los = [a for a, _ in sub]
-            his = [b for _, b in sub]
-            riv: Interval = (None if None in los else min(los),  # type: ignore[type-var]
-                             None if None in his else max(his))  # type: ignore[type-var]
-            return val, _and(idef, inb), riv
-        if isinstance(e, BinOp):
-            a, adef, aiv = self.int_expr(e.left, sc, V)
-            b, bdef, biv = self.int_expr(e.right, sc, V)
-            op = e.op
-            df = _and(adef, bdef)
-            if op == "+":
-                v = a + b if isinstance(a, int) and isinstance(b, int) else _t(a) + _t(b)
-                return v, df, _iv_add(aiv, biv)
-            if op == "-":
-                v = a - b if isinstance(a, int) and isinstance(b, int) else _t(a) - _t(b)
-                return v, df, _iv_add(aiv, _iv_neg(biv))
-            if op == "*":
-                v = a * b if isinstance(a, int) and isinstance(b, int) else _t(a) * _t(b)
-                return v, df, _iv_mul(aiv, biv)
-            nz: Cond
-            if biv[0] is not None and biv[0] > 0 or biv[1] is not None and biv[1] < 0:
-                nz = True
-            else:
-                nz = _cmp("!=", b, 0)
-            df = _and(df, nz)
-            if op == "/":
-                riv: Interval = (None, None)
-                if None not in aiv:
-                    m = max(abs(aiv[0]), abs(aiv[1]))  # type: ignore[arg-type]
-                    riv = (-m, m)
-                return c_div_z3(a, b), df, riv
-            # %
-            riv = (None, None)
-            if None not in biv:
-                m = max(abs(biv[0]), abs(biv[1]))  # type: ignore[arg-type]
-                riv = (-(m - 1) if m else 0, m - 1 if m else 0)
-            return c_mod_z3(a, b), df, riv
-        if isinstance(e, Neg):
-            a, adef, aiv = self.int_expr(e.arg, sc, V)
-            return -a, adef, _iv_neg(aiv)
-        if isinstance(e, CInt):
-            v, df = self._code_value(e, sc, V)
-            if isinstance(v, bool):
-                v = int(v)
-            iv: Interval = (v, v) if isinstance(v, int) else (None, None)
-            return v, df, iv  # type: ignore[return-value]
-        raise ModelError(f"the SMT engine cannot encode the integer expression {e!r}")
+        try:
+            return self._translator(sc, V).int_term(e)
+        except Unsupported:
+            raise ModelError(f"the SMT engine cannot encode the integer expression {e!r}") from None
 
     def bool_expr(self, e: BoolExpr, sc: _Scope, V: Sequence[Val]) -> tuple[Cond, Cond]:
         """``(value, defined)`` of a data condition (``&&``/``||`` short-circuit as in Python)."""
-        if isinstance(e, BoolConst):
-            return e.value, True
-        if isinstance(e, Cmp):
-            a, adef, _ = self.int_expr(e.left, sc, V)
-            b, bdef, _ = self.int_expr(e.right, sc, V)
-            return _cmp(e.op, a, b), _and(adef, bdef)
-        if isinstance(e, And):
-            vals: list[Cond] = []
-            df: Cond = True
-            for x in e.args:
-                v, d = self.bool_expr(x, sc, V)
-                df = _and(df, _implies(_and(*vals), d))
-                vals.append(v)
-            return _and(*vals), df
-        if isinstance(e, Or):
-            vals = []
-            df = True
-            for x in e.args:
-                v, d = self.bool_expr(x, sc, V)
-                df = _and(df, _implies(_not(_or(*vals)), d))
-                vals.append(v)
-            return _or(*vals), df
-        if isinstance(e, Not):
-            v, d = self.bool_expr(e.arg, sc, V)
-            return _not(v), d
-        if isinstance(e, CBool):
-            v, df = self._code_value(e, sc, V)
-            return v, df
         if isinstance(e, ClockConstraint):
             raise ModelError(f"clock constraint '{e}' in a data condition")
-        raise ModelError(f"the SMT engine cannot encode the condition {e!r}")
+        try:
+            return self._translator(sc, V).bool_term(e)
+        except Unsupported as exc:
+            if "clock constraint" in str(exc):
+                raise
+            raise ModelError(f"the SMT engine cannot encode the condition {e!r}") from None
 
     def clock_atom(self, c: ClockConstraint, sc: _Scope, V: Sequence[Val],
                    X: Sequence[z3.ArithRef]) -> tuple[Cond, Cond]:
