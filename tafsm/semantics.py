@@ -58,6 +58,7 @@ from .expr import (
     Ref,
 )
 from .ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
+from .expressions.carith import c_div, c_mod  # C division, written once
 from .names import lookup
 
 __all__ = [
@@ -154,19 +155,6 @@ def delay_window(
         if hi < 0 or (hi == 0 and hi_s):
             return None
     return lo, lo_s, hi, hi_s
-
-
-def c_div(a: int, b: int) -> int:
-    """C integer division (truncates toward zero)."""
-    if b == 0:
-        raise SemanticsError("division by zero")
-    q = abs(a) // abs(b)
-    return q if (a >= 0) == (b > 0) else -q
-
-
-def c_mod(a: int, b: int) -> int:
-    """C remainder (sign of the dividend)."""
-    return a - b * c_div(a, b)
 
 
 DState = tuple[tuple[int, ...], tuple[int, ...]]
