@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -39,7 +40,7 @@ from .errors import (
     SupervisorError,
     Timelock,
 )
-from .exact import frac_str, parse_frac
+from .exact import MAX_DIGITS, frac_str, parse_frac
 from .ir import Network
 from .semantics import ConcreteSemantics, ConcreteState, Joint, System, delay_window, satisfies
 
@@ -65,18 +66,32 @@ def to_time(d: object) -> Fraction:
     elif isinstance(d, str):
         try:
             v = parse_frac(d.strip())
-        except (ValueError, ZeroDivisionError):
-            raise InvalidDelay(f"delay {d!r} is not a number") from None
+        except ZeroDivisionError:
+            raise InvalidDelay(f"delay {_short(d)!r} is not a number (zero denominator)") from None
+        except ValueError as exc:
+            why = str(exc) if "too large" in str(exc) else "is not a number"
+            raise InvalidDelay(f"delay {_short(d)!r} {why}" if why == "is not a number"
+                               else f"delay: {why}") from None
     else:
         try:
             v = Fraction(d)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            raise InvalidDelay(f"delay {d!r} is not a number") from None
+        except (TypeError, ValueError, ZeroDivisionError):
+            raise InvalidDelay(f"delay {_short(repr(d))} is not a number") from None
         except OverflowError:  # Decimal('Infinity')
             raise InvalidDelay(f"delay {d!r} is not finite") from None
     if v < 0:
-        raise InvalidDelay(f"delay {frac_str(v)} is negative")
+        raise InvalidDelay(f"delay {_short(frac_str(v))} is negative")
+    if max(abs(v.numerator), v.denominator).bit_length() > _MAX_BITS:
+        raise InvalidDelay(f"delay {_short(frac_str(v))}: number too large (more than "
+                           f"{MAX_DIGITS} digits)")
     return v
+
+
+_MAX_BITS = int(MAX_DIGITS * 3.33)
+
+
+def _short(text: str, n: int = 60) -> str:
+    return text if len(text) <= n else f"{text[:n // 2]}...{text[-n // 4:]} ({len(text)} chars)"
 
 
 @dataclass
@@ -88,6 +103,9 @@ class RunResult:
     ended: bool  # no edge can ever be taken again (every process quiescent)
     reason: str
     locations: dict[str, str]
+    #: input events given to :meth:`Supervisor.run` that were not delivered (after the time
+    #: bound, or the run stopped first), as ``(time, channel)``
+    pending_events: list[tuple[Fraction, str]] = field(default_factory=list)
 
 
 @dataclass
@@ -100,6 +118,14 @@ class ReplayResult:
     failed_step: int | None = None
     final_locations: dict[str, str] = field(default_factory=dict)
     final_clocks: dict[str, str] = field(default_factory=dict)
+    #: every state the replay went through, as ``(time, state)``: the initial state, then for
+    #: each step the state after its delay and the state after its edges
+    states: list[tuple[Fraction, ConcreteState]] = field(default_factory=list, compare=False,
+                                                         repr=False)
+    #: ``step_state[i]``: index in :attr:`states` of the state step ``i`` ends in
+    step_state: list[int] = field(default_factory=list, compare=False, repr=False)
+    #: the parameter values the replay ran with
+    params: dict[str, int] = field(default_factory=dict, compare=False, repr=False)
 
 
 class Supervisor:
@@ -129,6 +155,13 @@ class Supervisor:
         safe_mode: bool = True,
         epsilon: Fraction | str | float = Fraction(1, 1000),
     ):
+        if not isinstance(network, Network):
+            raise SupervisorError(f"Supervisor needs a tafsm.ir.Network, got {type(network).__name__}")
+        if params is not None and not isinstance(params, Mapping):
+            raise SupervisorError("Supervisor params must be a mapping name -> int, got "
+                                  f"{type(params).__name__}")
+        if trace is not None and not isinstance(trace, str) and not hasattr(trace, "write"):
+            raise SupervisorError(f"trace must be a path or a text file, got {type(trace).__name__}")
         self.network = network
         self.system = System(network, params)
         self.sem = ConcreteSemantics(self.system)
@@ -265,7 +298,13 @@ class Supervisor:
 
         Not enabled: raises :class:`NotEnabled`, or moves to safe mode and returns None.
         """
-        want = (edges,) if isinstance(edges, str) else tuple(edges)
+        if isinstance(edges, str):
+            want: tuple[str, ...] = (edges,)
+        elif isinstance(edges, (list, tuple)) and edges and all(isinstance(e, str) for e in edges):
+            want = tuple(edges)
+        else:
+            raise SupervisorError("fire() takes an edge id or a non-empty list of edge ids "
+                                  f"(e.g. 'Mission.k04'), got {_short(repr(edges))}")
         for j in self.enabled(inputs=True):
             if set(j.ids) == set(want) and len(j.ids) == len(want):
                 return self._take(j, "input" if j.kind == "input" else "edge")
@@ -298,10 +337,12 @@ class Supervisor:
 
         No receiver enabled: raises :class:`NotEnabled`, or moves to safe mode and returns None.
         """
+        if not isinstance(channel, str):
+            raise SupervisorError(f"event() takes a channel name, got {_short(repr(channel))}")
         try:
             decl = self.network.channel(channel)
         except KeyError:
-            raise NotEnabled(f"no channel {channel!r}") from None
+            raise NotEnabled(f"no channel {_short(repr(channel))}") from None
         if not decl.input:
             raise NotEnabled(f"channel {channel!r} is not an input channel")
         cands = [j for j in self.enabled(inputs=True)
@@ -365,10 +406,26 @@ class Supervisor:
     ) -> RunResult:
         """Run on the supervisor's own schedule until time ``until`` or the mission ends.
 
-        ``events``: ``(time, channel)`` input events, delivered at those absolute times.
+        ``events``: ``(time, channel)`` input events, delivered at those absolute times.  Events
+        that are not delivered (later than ``until``, or the run stops first) are listed in
+        :attr:`RunResult.pending_events`, never dropped silently.  ``max_steps`` must be a
+        positive integer.
         """
         horizon = to_time(until)
-        queue = sorted(((to_time(t), ch) for t, ch in events), key=lambda e: e[0])
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+            raise SupervisorError(f"max_steps must be a positive integer, got {max_steps!r}")
+        queue: list[tuple[Fraction, str]] = []
+        for ev in events:
+            if not isinstance(ev, (tuple, list)) or len(ev) != 2 or not isinstance(ev[1], str):
+                raise SupervisorError(f"an event is a (time, channel) pair, got {_short(repr(ev))}")
+            queue.append((to_time(ev[0]), ev[1]))
+        queue.sort(key=lambda e: e[0])
+        res = self._run(horizon, queue, max_steps)
+        res.pending_events = list(queue)
+        return res
+
+    def _run(self, horizon: Fraction, queue: list[tuple[Fraction, str]],
+             max_steps: int) -> RunResult:
         steps = 0
         zero_time_steps = 0
         while steps < max_steps:
@@ -416,36 +473,212 @@ class Supervisor:
         return RunResult(self.time, steps, False, "step bound reached", self.locations)
 
 
+def _load_steps(path: str | os.PathLike[str]) -> list[Any]:
+    """Steps from a file: the JSON-lines trace of ``tafsm run --trace`` (one record a line),
+    a JSON list of steps, or a JSON evidence object with a ``trace``."""
+    where = os.fspath(path)
+    try:
+        if os.path.getsize(where) > MAX_TRACE_BYTES:
+            raise ReplayError(f"{where}: larger than {MAX_TRACE_BYTES} bytes")
+        with open(where, encoding="utf-8") as fh:
+            text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ReplayError(f"{where}: cannot read the trace: {exc}") from None
+    try:
+        doc = json.loads(text)
+    except ValueError:
+        doc = None
+    if isinstance(doc, dict) and isinstance(doc.get("trace"), list):
+        return list(doc["trace"])
+    if isinstance(doc, list):
+        return doc
+    if isinstance(doc, dict):  # a one-line JSON-lines file
+        return [doc]
+    out = []
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            out.append(json.loads(line))
+        except ValueError as exc:
+            raise ReplayError(f"{where}:{n}: not a JSON object: {exc}") from None
+    return out
+
+
+#: Largest trace file :func:`replay` reads.
+MAX_TRACE_BYTES = 256 * 1024 * 1024
+
+
+class _Mismatch(Exception):
+    pass
+
+
+def _check_recorded(sup: Supervisor, rec: Any, what: str) -> None:
+    """Every state a trace records must be the state the replay reached (issue 15: an edited
+    clock, location or variable is not evidence)."""
+    get = rec.get if isinstance(rec, dict) else (lambda k, d=None: getattr(rec, k, d))
+    locs = get("locations") or {}
+    if locs:
+        if not isinstance(locs, dict) or locs != sup.locations:
+            raise _Mismatch(f"{what}: recorded locations {_short(repr(locs))} but the replay is in "
+                            f"{sup.locations}")
+    clocks = get("clocks") or {}
+    if clocks:
+        real = sup.clocks
+        if not isinstance(clocks, dict) or set(clocks) != set(real):
+            raise _Mismatch(f"{what}: recorded clocks {sorted(clocks) if isinstance(clocks, dict) else clocks!r} "
+                            f"but the model's clocks are {sorted(real)}")
+        for k, v in clocks.items():
+            try:
+                got = to_time(v) if not isinstance(v, Fraction) else v
+            except InvalidDelay as exc:
+                raise _Mismatch(f"{what}: recorded clock {k}: {exc}") from None
+            if got != real[k]:
+                raise _Mismatch(f"{what}: recorded clock {k} = {_short(str(v))} but the replay "
+                                f"gives {frac_str(real[k])}")
+    vs = get("vars") or {}
+    if vs:
+        real_v = sup.vars
+        if not isinstance(vs, dict) or set(vs) != set(real_v):
+            raise _Mismatch(f"{what}: recorded variables {_short(repr(vs))} but the model's are "
+                            f"{sorted(real_v)}")
+        for k, v in vs.items():
+            if isinstance(v, bool) or not isinstance(v, int) or v != real_v[k]:
+                raise _Mismatch(f"{what}: recorded variable {k} = {_short(repr(v))} but the replay "
+                                f"gives {real_v[k]}")
+    t = get("time")
+    if t is not None and isinstance(rec, dict):
+        try:
+            tt = to_time(t)
+        except InvalidDelay as exc:
+            raise _Mismatch(f"{what}: recorded time: {exc}") from None
+        if tt != sup.time:
+            raise _Mismatch(f"{what}: recorded time {_short(str(t))} but the replay is at "
+                            f"t={frac_str(sup.time)}")
+
+
 def replay(
     network: Network,
     params: Mapping[str, int] | None,
-    steps: Iterable[Any],
+    steps: Iterable[Any] | str | os.PathLike[str],
     strict: bool = False,
 ) -> ReplayResult:
     """Re-execute a timed trace on the supervisor and say whether it is a run of the model.
 
-    ``steps`` are :class:`verification.evidence.TraceStep` objects or dicts with ``delay``
-    and ``edges``.  With ``strict`` a failure raises :class:`ReplayError`.
+    Parameters
+    ----------
+    network : Network
+    params : mapping or None
+        Parameter values (None: the defaults, or those in the ``init`` record of a run trace).
+    steps : iterable or path
+        :class:`verification.evidence.TraceStep` objects or dicts with ``delay`` and ``edges``
+        (and optionally the ``clocks``, ``locations``, ``vars`` reached), *or* the records of
+        a run trace (dicts with ``kind``: ``init``, ``delay``, ``edge``, ``input``), *or* a path
+        to a file holding either (JSON lines, a JSON list, or an evidence object).
+    strict : bool
+        Raise :class:`ReplayError` instead of returning a failed result.
+
+    Every state the trace records is compared with the replayed one: a recorded clock,
+    location, variable or time that differs makes the replay fail.  A run trace that entered
+    safe mode is a run of the model only up to that record, and is reported as not ok.
+
+    Returns
+    -------
+    ReplayResult
+
+    Raises
+    ------
+    ReplayError
+        With ``strict``; also for a file that cannot be read.
+
+    Examples
+    --------
+    >>> from tafsm.missions import get_model
+    >>> net = get_model("vtxo")
+    >>> replay(net, None, [{"delay": 5184000, "edges": ["Mission.k04"]}]).ok
+    True
+    >>> replay(net, None, [{"delay": 5184000, "edges": ["Mission.k04"],
+    ...                     "locations": {"Mission": "Science"}}]).reason
+    "step 0: recorded locations {'Mission': 'Science'} but the replay is in {'Mission': 'NextObject'}"
     """
+    if isinstance(steps, (str, os.PathLike)):
+        steps = _load_steps(steps)
+    elif isinstance(steps, (bytes, dict)) or not isinstance(steps, Iterable):
+        raise ReplayError(f"replay() takes a sequence of steps or a path, got {type(steps).__name__}")
+    steps = list(steps)
+    records = bool(steps) and all(isinstance(st, dict) and "kind" in st for st in steps)
+    if records and steps[0].get("kind") == "init":
+        init = steps[0]
+        sha = init.get("model_sha256")
+        if sha is not None and sha != network.sha256():
+            raise ReplayError(f"the trace was recorded on another model (sha256 {str(sha)[:16]}, "
+                              f"this one {network.sha256()[:16]})")
+        if params is None and isinstance(init.get("params"), dict):
+            params = init["params"]
     sup = Supervisor(network, params, safe_mode=False)
+    if records and steps[0].get("kind") == "init":
+        want = steps[0].get("params")
+        if isinstance(want, dict) and want != dict(sorted(sup.system.params.items())):
+            raise ReplayError(f"the trace was recorded with parameters {want}, the replay uses "
+                              f"{dict(sorted(sup.system.params.items()))}")
+    states: list[tuple[Fraction, ConcreteState]] = [(sup.time, sup.state)]
+    step_state: list[int] = []
     n = 0
+
+    def failed(why: str, cause: BaseException | None = None) -> ReplayResult:
+        if strict:
+            raise ReplayError(f"step {n}: {why}") from cause
+        return ReplayResult(False, n, why, n, sup.locations,
+                            {k: frac_str(v) for k, v in sup.clocks.items()}, states, step_state,
+                            dict(sup.system.params))
+
     for st in steps:
-        delay = st["delay"] if isinstance(st, dict) else st.delay
-        edges = st.get("edges", ()) if isinstance(st, dict) else st.edges
-        if isinstance(edges, str):
-            edges = (edges,)
         try:
-            sup.delay(delay)
-            if edges:
-                sup.fire(list(edges))
+            if records:
+                kind = st.get("kind")
+                seq = st.get("seq")
+                if seq is not None and seq != n:
+                    return failed(f"record {n} has seq {seq!r}: a record is missing or moved")
+                if kind == "init":
+                    if n != 0:
+                        return failed("a second init record")
+                elif kind == "delay":
+                    sup.delay(st.get("delay"))
+                elif kind in ("edge", "input"):
+                    edges = st.get("edges")
+                    sup.fire(list(edges) if isinstance(edges, (list, tuple)) else edges)
+                elif kind in ("safe-mode", "refused"):
+                    return failed(f"the supervisor entered safe mode here ({st.get('reason')}): "
+                                  "the rest of the trace is not a run of the model")
+                else:
+                    return failed(f"unknown record kind {kind!r}")
+                _check_recorded(sup, st, f"record {n}")
+                states.append((sup.time, sup.state))
+            else:
+                if isinstance(st, dict):
+                    if "delay" not in st:
+                        return failed("a step needs a 'delay' (and 'edges')")
+                    delay, edges = st["delay"], st.get("edges", ())
+                elif hasattr(st, "delay") and hasattr(st, "edges"):
+                    delay, edges = st.delay, st.edges
+                else:
+                    return failed(f"a step is a dict or TraceStep, got {type(st).__name__}")
+                if isinstance(edges, str):
+                    edges = (edges,)
+                if not isinstance(edges, (list, tuple)):
+                    return failed(f"'edges' must be a list of edge ids, got {_short(repr(edges))}")
+                sup.delay(delay)
+                states.append((sup.time, sup.state))
+                if edges:
+                    sup.fire(list(edges))
+                    states.append((sup.time, sup.state))
+                _check_recorded(sup, st, f"step {n}")
         except SupervisorError as exc:
-            n_failed = n
-            res = ReplayResult(False, n_failed, str(exc), n_failed, sup.locations,
-                               {k: frac_str(v) for k, v in sup.clocks.items()})
-            if strict:
-                raise ReplayError(f"step {n}: {exc}") from exc
-            return res
+            return failed(str(exc), exc)
+        except _Mismatch as exc:
+            return failed(str(exc), None)
+        step_state.append(len(states) - 1)
         n += 1
     return ReplayResult(True, n, None, None, sup.locations,
-                        {k: frac_str(v) for k, v in sup.clocks.items()})
-
+                        {k: frac_str(v) for k, v in sup.clocks.items()}, states, step_state,
+                        dict(sup.system.params))

@@ -13,6 +13,10 @@ goal is that a bug in the engine -- in its search (Spacer, k-induction, Houdini 
   over joint transitions with full frame conditions, no selector variable, its own expression
   compiler and definedness analysis, and deadlock obtained with Z3's quantifier-elimination
   tactic instead of the engine's hand-written Fourier-Motzkin step;
+* it keeps its own IR -> Z3 translator *on purpose*: the project's shared translator (used by
+  the engine and the SMT-LIB export) is deliberately not used here, so that one bug cannot sit
+  both in the encoding and in the check of its proofs (the one shared piece is the symbolic
+  executor of imported C-like functions, which is tested against the interpreter);
 * the only thing it takes from the certificate is the invariant formula (SMT-LIB 2 text over
   the documented state vocabulary), parsed in a fresh :class:`z3.Context`, plus ``k`` for a
   k-inductive certificate; the query and the fixed parameter values are compared with what the
@@ -62,7 +66,8 @@ from tafsm.ir import Assign, Effect, Network, Reset
 from tafsm.names import lookup
 from tafsm.semantics import System
 
-__all__ = ["FORMAT", "FN_MAX_UNROLL", "CertificateCheck", "recheck", "recheck_trace"]
+__all__ = ["FORMAT", "FN_MAX_UNROLL", "MAX_K", "CertificateCheck", "TraceCheck", "recheck",
+           "recheck_trace"]
 
 FORMAT = "tafsm-smt-certificate/1"
 
@@ -70,6 +75,10 @@ FORMAT = "tafsm-smt-certificate/1"
 #: semantics (``docs/smt.md``): a state whose execution needs more iterations counts as a
 #: raising state, as in the engine.
 FN_MAX_UNROLL = 64
+
+#: Largest ``k`` of a k-inductive or exhaustive certificate the checker unrolls (the engine's
+#: k stays far below; a forged k = 10**6 would exhaust memory instead of being refused).
+MAX_K = 1000
 
 
 @dataclass
@@ -605,9 +614,27 @@ def recheck(network: Network, certificate: Mapping[str, Any], query: Any = None,
         What the proof is claimed to establish; by default the certificate's ``query`` text.
     params : mapping, optional
         The fixed parameter values the caller asks about; must equal the certificate's.
+        Default: none fixed -- the claim asked about is over the declared ranges, so a
+        certificate that fixes a parameter is refused unless the caller names that value.
     param_ranges : mapping, optional
-        The ranges of the symbolic parameters the caller asks about (default: declared);
-        must equal the certificate's ``param_ranges``.
+        The ranges of the symbolic parameters the caller asks about (default: the ranges the
+        network declares); must equal the certificate's ``param_ranges``.  A certificate made
+        for a narrower range (or for a model that declared other ranges) is refused.
+    timeout_ms : int
+        Wall-clock limit of each obligation's solver call; an obligation that times out is
+        ``unknown`` and the certificate is not accepted.
+
+    Returns
+    -------
+    CertificateCheck
+        ``ok`` only when every obligation is ``unsat``.
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> net = fischer.build(n=2, k=2)
+    >>> recheck(net, {"format": "unknown"}).ok
+    False
     """
     try:
         return _recheck(network, certificate, query, params, param_ranges, timeout_ms)
@@ -625,14 +652,23 @@ def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
         raise _Refused("the certificate is for another model (sha256 differs)")
     if cert.get("semantics") != "discrete-then-delay":
         raise _Refused(f"unknown step semantics {cert.get('semantics')!r}")
-    fixed = {k: int(v) for k, v in dict(cert.get("params", {})).items()}
-    if params is not None and {k: int(v) for k, v in params.items()} != fixed:
-        raise _Refused(f"the certificate fixes parameters {fixed}, the query asks about {dict(params)}")
+    fixed = {k: _cert_int(v, f"params.{k}") for k, v in _cert_map(cert, "params").items()}
+    asked = {} if params is None else {k: int(v) for k, v in params.items()}
+    if asked != fixed:
+        raise _Refused(f"the certificate fixes parameters {fixed}, the caller asks about "
+                       f"{asked or 'the declared ranges (nothing fixed)'}")
+    if query is None and not isinstance(cert.get("query"), str):
+        raise _Refused("the certificate names no query")
     quant, formula = _query(network, cert.get("query") if query is None else query)
     if quant != cert.get("quantifier"):
         raise _Refused(f"the certificate is for a {cert.get('quantifier')} query, not {quant}")
     ranges: dict[str, tuple[int, int]] = {}
-    claimed = {k: (int(v[0]), int(v[1])) for k, v in dict(cert.get("param_ranges", {})).items()}
+    claimed = {k: _cert_range(v, f"param_ranges.{k}")
+               for k, v in _cert_map(cert, "param_ranges").items()}
+    unknown = sorted(set(claimed) - {p.name for p in network.params if p.name not in fixed})
+    if unknown:
+        raise _Refused(f"the certificate names ranges of {', '.join(unknown)}, which are not "
+                       "symbolic parameters of the model")
     for p in network.params:
         if p.name in fixed:
             continue
@@ -641,12 +677,14 @@ def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
             raise _Refused(f"parameter {p.name}: range [{lo}, {hi}] exceeds the declared "
                            f"[{p.lo}, {p.hi}]")
         ranges[p.name] = (lo, hi)
+    # the claim asked about: the declared ranges unless the caller names others (issue 15:
+    # a certificate for u2 in [8, 50] must not pass for a model declaring u2 in [8, 72])
+    want = {p.name: (p.lo, p.hi) for p in network.params if p.name not in fixed}
     if param_ranges is not None:
-        want = {p.name: (p.lo, p.hi) for p in network.params if p.name not in fixed}
         want.update({k: (int(v[0]), int(v[1])) for k, v in param_ranges.items()})
-        if want != ranges:
-            raise _Refused(f"the certificate covers parameter ranges {ranges}, the caller asks "
-                           f"about {want}")
+    if want != ranges:
+        raise _Refused(f"the certificate covers parameter ranges {ranges}, the caller asks "
+                       f"about {want}")
     ctx = z3.Context()
     M = _Model(network, fixed, ctx, ranges)
     voc = M.vocabulary()
@@ -682,8 +720,11 @@ def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
         sol.add(pr, *fs)
         ob[name] = str(sol.check())
 
-    k = int(cert.get("k", 1))
+    k = _cert_int(cert.get("k", 1), "k")
     kind = cert.get("kind", "inductive-invariant")
+    if kind != "inductive-invariant" and k > MAX_K:
+        raise _Refused(f"k = {k} exceeds the checker's bound MAX_K = {MAX_K} (each of the k "
+                       "unrolled steps is a copy of the transition relation)")
     if kind == "inductive-invariant":
         t = M.state("'")
         discharge("initiation", M.init(s), z3.Not(J))
@@ -715,6 +756,29 @@ def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
     return CertificateCheck(okay, ob, why)
 
 
+def _cert_map(cert: Mapping[str, Any], key: str) -> dict[str, Any]:
+    v = cert.get(key, {})
+    if not isinstance(v, Mapping):
+        raise _Refused(f"the certificate's {key!r} is not a mapping")
+    return dict(v)
+
+
+def _cert_int(v: Any, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        if isinstance(v, str) and v.strip().lstrip("+-").isdigit() and len(v) <= 30:
+            return int(v)
+        raise _Refused(f"the certificate's {what} is not an integer: {str(v)[:40]!r}")
+    if abs(v) > 10 ** 30:
+        raise _Refused(f"the certificate's {what} is out of bounds")
+    return v
+
+
+def _cert_range(v: Any, what: str) -> tuple[int, int]:
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise _Refused(f"the certificate's {what} is not a [lo, hi] pair")
+    return _cert_int(v[0], what), _cert_int(v[1], what)
+
+
 def _constants(f: z3.ExprRef) -> list[z3.ExprRef]:
     out: dict[str, z3.ExprRef] = {}
     todo = [f]
@@ -735,8 +799,318 @@ def _constants(f: z3.ExprRef) -> list[z3.ExprRef]:
     return list(out.values())
 
 
-def recheck_trace(network: Network, params: Mapping[str, int] | None, steps: Sequence[Any]) -> bool:
-    """A trace is evidence only if it replays on the executable supervisor."""
+@dataclass
+class TraceCheck:
+    """The outcome of :func:`recheck_trace`: ``ok``, the claim checked and, if not ok, why.
+
+    Truthy exactly when ``ok`` (so ``if recheck_trace(...)`` reads naturally)."""
+
+    ok: bool
+    claim: str
+    reason: str | None = None
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+class _Concrete:
+    """State formulas of queries evaluated on concrete states, written for this checker (it
+    does not use the zone checker's compiled formulas)."""
+
+    def __init__(self, network: Network, system: System):
+        from tafsm.semantics import ConcreteSemantics
+
+        self.net = network
+        self.sys = system
+        self.sem = ConcreteSemantics(system)
+
+    def ival(self, e: Any, st: Any) -> int:
+        if isinstance(e, IntConst):
+            return e.value
+        if isinstance(e, Ref):
+            if e.kind == "int":
+                off, _ = self.sys.var_slots[e.name]
+                return st.vals[off]
+            if e.kind == "param":
+                return self.sys.params[e.name]
+            if e.kind == "const":
+                from verification.queries import const_value
+
+                v = const_value(self.net, e.name)
+                if isinstance(v, tuple):
+                    raise _Refused(f"array constant {e.name} used as a value")
+                return v
+            raise _Refused(f"cannot evaluate {e.name} ({e.kind})")
+        if isinstance(e, Index):
+            i = self.ival(e.index, st)
+            if e.base.kind == "const":
+                from verification.queries import const_value
+
+                arr = const_value(self.net, e.base.name)
+                if not isinstance(arr, tuple) or not 0 <= i < len(arr):
+                    raise _Refused(f"index {i} out of bounds in {e}")
+                return arr[i]
+            off, d = self.sys.var_slots[e.base.name]
+            if not 0 <= i < d.size:
+                raise _Refused(f"index {i} out of bounds in {e}")
+            return st.vals[off + i]
+        if isinstance(e, BinOp):
+            a, b = self.ival(e.left, st), self.ival(e.right, st)
+            if e.op == "+":
+                return a + b
+            if e.op == "-":
+                return a - b
+            if e.op == "*":
+                return a * b
+            if b == 0:
+                raise _Refused(f"division by zero in {e}")
+            q = abs(a) // abs(b) * (1 if (a >= 0) == (b > 0) else -1)  # C: toward zero
+            return q if e.op == "/" else a - b * q
+        if isinstance(e, Neg):
+            return -self.ival(e.arg, st)
+        raise _Refused(f"cannot evaluate {e!r} on a concrete state")
+
+    def holds(self, e: Any, st: Any) -> bool:
+        n = type(e).__name__
+        if n == "LocAtom":
+            for p in self.sys.processes:
+                if p.name == e.process:
+                    return p.location_names[st.locs[p.index]] == e.location
+            raise _Refused(f"no process {e.process}")
+        if n == "Deadlock":
+            return self.deadlocked(st)
+        if isinstance(e, BoolConst):
+            return e.value
+        if isinstance(e, And):
+            return all(self.holds(a, st) for a in e.args)
+        if isinstance(e, Or):
+            return any(self.holds(a, st) for a in e.args)
+        if isinstance(e, Not):
+            return not self.holds(e.arg, st)
+        if isinstance(e, Cmp):
+            a, b = self.ival(e.left, st), self.ival(e.right, st)
+            return {"<": a < b, "<=": a <= b, "==": a == b, "!=": a != b, ">=": a >= b,
+                    ">": a > b}[e.op]
+        if isinstance(e, ClockConstraint):
+            lhs = st.clocks[self.sys.clock_index[e.x.name]]
+            if e.y is not None:
+                lhs -= st.clocks[self.sys.clock_index[e.y.name]]
+            b = self.ival(e.bound, st)
+            return {"<": lhs < b, "<=": lhs <= b, "==": lhs == b, ">=": lhs >= b,
+                    ">": lhs > b}[e.op]
+        raise _Refused(f"cannot evaluate the state formula {e!r}")
+
+    def deadlocked(self, st: Any) -> bool:
+        """No discrete transition is possible now or after any delay the invariants allow."""
+        from tafsm.semantics import delay_window
+
+        d = st.discrete
+        inv = self.sys.invariant(d)
+        may = self.sys.may_delay(d)
+        for j in self.sys.transitions(d):
+            if j.error is not None:
+                continue
+            cons = list(inv) + list(j.guard)
+            reset = dict(j.resets)
+            fixed_ok = True
+            for i, k, raw in self.sys.invariant(j.target):  # after the resets, as delay bounds
+                if i in reset or k in reset:
+                    vi = reset.get(i, 0) if (i in reset or i == 0) else None
+                    vk = reset.get(k, 0) if (k in reset or k == 0) else None
+                    if vi is not None and vk is not None:  # a constant difference
+                        c, strict = raw >> 1, not (raw & 1)
+                        if vi - vk > c or (strict and vi - vk == c):
+                            fixed_ok = False
+                        continue
+                    # one side reset to a constant r: x_i + d - r ~ c  or  r - (x_k + d) ~ c
+                    if vk is not None:
+                        cons.append((i, 0, raw + 2 * vk))
+                    else:
+                        cons.append((0, k, raw - 2 * vi))  # type: ignore[operator]
+                else:
+                    cons.append((i, k, raw))
+            if not fixed_ok:
+                continue
+            w = delay_window(st.clocks, cons)
+            if w is None:
+                continue
+            if not may and (w[0] > 0 or w[1]):
+                continue
+            return False
+        return True
+
+    def delay_points(self, e: Any, st: Any) -> list[Any]:
+        """Delays at which the truth of ``e`` may change, and one point in each interval
+        between and beyond them (for 'forever from this state' claims)."""
+        from fractions import Fraction
+
+        cuts = {Fraction(0)}
+        for node in _walk(e):
+            if isinstance(node, ClockConstraint) and node.y is None:
+                c = self.ival(node.bound, st) - st.clocks[self.sys.clock_index[node.x.name]]
+                if c > 0:
+                    cuts.add(Fraction(c))
+        pts = sorted(cuts)
+        out = list(pts)
+        out += [(a + b) / 2 for a, b in zip(pts, pts[1:])]
+        out.append(pts[-1] + 1)
+        return sorted(out)
+
+
+def _walk(e: Any) -> list[Any]:
+    out, todo = [], [e]
+    while todo:
+        x = todo.pop()
+        out.append(x)
+        todo.extend(getattr(x, "args", ()) if isinstance(x, (And, Or)) else
+                    ([x.arg] if isinstance(x, Not) else []))
+    return out
+
+
+def recheck_trace(network: Network, params: Mapping[str, int] | None, steps: Any,
+                  query: Any = None, *, lasso_start: int | None = None) -> TraceCheck:
+    """Is ``steps`` evidence for what it claims about ``query``?
+
+    A trace is evidence only if (1) it replays on the executable supervisor with every state
+    it records equal to the replayed one (:func:`tafsm.runtime.replay`) and (2) the replayed
+    states witness or refute the query as claimed:
+
+    ========================  ===================================================================
+    query                     the trace must be
+    ========================  ===================================================================
+    ``E<> p``                 a witness: some state of the run satisfies ``p``
+    ``A[] p``                 a counterexample: some state violates ``p``
+    ``E[] p``                 a witness: ``p`` in every state, and the run is maximal
+    ``A<> p``                 a counterexample: ``p`` in no state, and the run is maximal
+    ``p --> q``               a counterexample: a ``p`` state, then no ``q`` state, maximal
+    ``p --> q within D``      a counterexample: a ``p`` state, no ``q`` state for ``D`` after it
+    ========================  ===================================================================
+
+    "Maximal" is checked on the concrete run: it ends in a deadlocked state, or time can pass
+    for ever in its last state with the formula keeping its value, or it is a lasso (the
+    discrete state at ``lasso_start`` recurs at the end).  The states checked are the ones
+    the replay goes through: after each delay and after each set of edges.  A prefix of an
+    ``E<> Mission.End`` witness that stops in ``NextObject`` is refused.
+
+    Parameters
+    ----------
+    network : Network
+    params : mapping or None
+        The parameter values the trace runs with.
+    steps : sequence of TraceStep / dicts, or a :class:`verification.evidence.Result`
+        A ``Result`` supplies its ``trace``, ``query`` and ``lasso_start``.
+    query : str, tafsm.ir.Query or parsed query, optional
+        The claim (default: the ``Result``'s query).  Without a query only (1) is checked and
+        ``claim`` says so.
+    lasso_start : int, optional
+        Index of the step where the cycle of a lasso begins.
+
+    Returns
+    -------
+    TraceCheck
+
+    Examples
+    --------
+    >>> from tafsm.missions import get_model
+    >>> net = get_model("vtxo")
+    >>> prefix = [{"delay": 5184000, "edges": ["Mission.k04"]}, {"delay": 120, "edges": ["Mission.k42"]}]
+    >>> recheck_trace(net, None, prefix, "E<> Mission.End").reason
+    'no state of the trace satisfies Mission.End'
+    >>> bool(recheck_trace(net, None, prefix, "E<> Mission.Transient"))
+    True
+    """
     from tafsm.runtime import replay
 
-    return replay(network, params, steps).ok
+    if hasattr(steps, "trace") and hasattr(steps, "query"):
+        res = steps
+        query = res.query if query is None else query
+        lasso_start = res.lasso_start if lasso_start is None else lasso_start
+        steps = res.trace or []
+    rr = replay(network, params, steps)
+    if query is None:
+        return TraceCheck(rr.ok, "a run of the model (no query given: nothing more checked)",
+                          rr.reason)
+    try:
+        from verification.queries import parse_query
+
+        q = query
+        if isinstance(q, str) or isinstance(getattr(q, "formula", None), str):
+            q = parse_query(q if isinstance(q, str) else q.formula, network)
+        claim = f"evidence for {q}"
+        if not rr.ok:
+            return TraceCheck(False, claim, f"not a run of the model: {rr.reason}")
+        return _check_claim(network, rr, q, lasso_start, claim)
+    except _Refused as exc:
+        return TraceCheck(False, f"evidence for {query}", str(exc))
+
+
+def _check_claim(network: Network, rr: Any, q: Any, lasso_start: int | None,
+                 claim: str) -> TraceCheck:
+    C = _Concrete(network, System(network, rr.params))
+    states = [s for _, s in rr.states]
+    times = [t for t, _ in rr.states]
+    kind = type(q).__name__
+
+    def maximal(f: Any, want: bool, first: int) -> str | None:
+        """None when the run is maximal with ``f`` == want from ``first`` on, else why not."""
+        if lasso_start is not None:
+            if not 0 <= lasso_start < len(rr.step_state):
+                return f"lasso_start {lasso_start} is outside the trace"
+            at = rr.step_state[lasso_start - 1] if lasso_start > 0 else 0
+            if states[at].discrete != states[-1].discrete:
+                return (f"the lasso does not close: the discrete state at step {lasso_start} "
+                        "differs from the last one")
+            return None
+        last = states[-1]
+        if C.deadlocked(last):
+            return None
+        hi, _ = C.sem.max_delay(last)
+        if hi is None:  # time may pass for ever here: f must keep its value all along
+            for d in C.delay_points(f, last):
+                if C.holds(f, C.sem.delay(last, d)) != want:
+                    return f"after a delay of {d} in the last state the formula changes"
+            return None
+        return "the run is not maximal (it neither deadlocks, diverges in time nor loops)"
+
+    if kind == "Reach":
+        if any(C.holds(q.p, s) for s in states):
+            return TraceCheck(True, claim)
+        return TraceCheck(False, claim, f"no state of the trace satisfies {q.p}")
+    if kind == "Invariant":
+        if any(not C.holds(q.p, s) for s in states):
+            return TraceCheck(True, claim)
+        return TraceCheck(False, claim, f"every state of the trace satisfies {q.p}")
+    if kind == "PossiblyAlways":
+        bad = [i for i, s in enumerate(states) if not C.holds(q.p, s)]
+        if bad:
+            return TraceCheck(False, claim, f"state {bad[0]} of the trace violates {q.p}")
+        why = maximal(q.p, True, 0)
+        return TraceCheck(why is None, claim, why)
+    if kind == "Eventually":
+        good = [i for i, s in enumerate(states) if C.holds(q.p, s)]
+        if good:
+            return TraceCheck(False, claim, f"state {good[0]} of the trace satisfies {q.p}")
+        why = maximal(q.p, False, 0)
+        return TraceCheck(why is None, claim, why)
+    if kind == "LeadsTo":
+        starts = [i for i, s in enumerate(states) if C.holds(q.p, s)]
+        if not starts:
+            return TraceCheck(False, claim, f"no state of the trace satisfies {q.p}")
+        i = starts[0]
+        if q.within is not None:
+            D = C.ival(q.within, states[i])
+            for j in range(i, len(states)):
+                if times[j] - times[i] <= D and C.holds(q.q, states[j]):
+                    return TraceCheck(False, claim, f"state {j} satisfies {q.q} within {D}")
+            if times[-1] - times[i] > D:
+                return TraceCheck(True, claim)
+            why = maximal(q.q, False, i)
+            return TraceCheck(why is None, claim, why)
+        first = i if lasso_start is None else min(i, rr.step_state[lasso_start - 1]
+                                                 if lasso_start > 0 else 0)
+        for j in range(first, len(states)):
+            if C.holds(q.q, states[j]):
+                return TraceCheck(False, claim, f"state {j} satisfies {q.q}")
+        why = maximal(q.q, False, i)
+        return TraceCheck(why is None, claim, why)
+    raise _Refused(f"a trace is no evidence for a {kind} query")
