@@ -112,8 +112,6 @@ __all__ = [
     "key",
     "reset",
     "sample",
-    "sample_delay",
-    "sample_in",
     "satisfies",
     "simplest_in",
     "successor",
@@ -1196,18 +1194,23 @@ def simplest_in(lo, lo_strict: bool, hi, hi_strict: bool) -> Fraction:
         hi = Fraction(hi)
         if lo > hi or (lo == hi and (lo_strict or hi_strict)):
             raise ValueError("empty interval")
-        if lo == hi:
-            return lo
-    q = 1
-    while True:
-        t = lo * q
-        p = t.numerator // t.denominator  # floor(t)
-        if p < t or lo_strict:
-            p += 1  # ceil(t), or the next integer when t is integral but excluded
-        cand = Fraction(p, q)
-        if unbounded or cand < hi or (cand == hi and not hi_strict):
-            return cand
-        q += 1
+    return _simplest(lo, lo_strict, hi, hi_strict, unbounded)
+
+
+def _simplest(lo: Fraction, lo_strict: bool, hi: Fraction, hi_strict: bool,
+              unbounded: bool) -> Fraction:
+    # the continued-fraction recursion (logarithmic in the denominators): the least integer
+    # in the interval if there is one, else f + 1/y with y the simplest rational in the
+    # image of the fractional interval under x -> 1/x
+    if not unbounded and lo == hi:
+        return lo
+    f = lo.numerator // lo.denominator
+    c = f + 1 if (f < lo or lo_strict) else f
+    if unbounded or c < hi or (c == hi and not hi_strict):
+        return Fraction(c)
+    ra, rb = lo - f, hi - f  # 0 <= ra < rb <= 1, no integer inside
+    y = _simplest(1 / rb, hi_strict, Fraction(0) if ra == 0 else 1 / ra, lo_strict, ra == 0)
+    return f + 1 / y
 
 
 def sample(D: Zone) -> tuple[Fraction, ...]:
@@ -1313,46 +1316,6 @@ def delay_interval(D: Sequence[int], v: Sequence):
     if lo > hi or (lo == hi and (lo_s or hi_s)):
         return None
     return Fraction(lo, q), lo_s, Fraction(hi, q), hi_s
-
-
-def sample_delay(D: Sequence[int], v: Sequence) -> Fraction | None:
-    """Simplest delay ``d >= 0`` with ``v + d`` in ``D``, or ``None``.
-
-    Parameters
-    ----------
-    D : sequence of int
-    v : sequence of Fraction/int
-
-    Returns
-    -------
-    Fraction or None
-    """
-    iv = delay_interval(D, v)
-    if iv is None:
-        return None
-    return simplest_in(*iv)
-
-
-def sample_in(D: Zone, preferred: Sequence | None = None) -> tuple[Fraction, ...]:
-    """Point of non-empty canonical ``D``, reached from ``preferred`` by a delay if possible.
-
-    Returns ``preferred + sample_delay(D, preferred)`` when some delay leads
-    from ``preferred`` into ``D``, else :func:`sample` ``(D)``.
-
-    Parameters
-    ----------
-    D : Zone
-    preferred : sequence of Fraction/int, optional
-
-    Returns
-    -------
-    tuple of Fraction
-    """
-    if preferred is not None:
-        d = sample_delay(D, preferred)
-        if d is not None:
-            return (Fraction(0),) + tuple(Fraction(x) + d for x in preferred[1:])
-    return sample(D)
 
 
 # ---------------------------------------------------------------------------

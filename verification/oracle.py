@@ -7,7 +7,8 @@ and the delay of one time unit when it is allowed.  Clock values above the large
 ``M`` of the network are capped at ``M + 1`` (they satisfy exactly the same guards and
 invariants), so the exploration is finite.
 
-It is exact for *closed* networks (every guard and invariant non-strict, no diagonal
+The search is :func:`verification.algorithms.reach` over :class:`IntegerTimeSemantics` (the
+transition-system protocol) with an exact store.  It is exact for *closed* networks (every guard and invariant non-strict, no diagonal
 constraints): by the digitization theorem of Henzinger, Manna and Pnueli (ICALP 1992), the
 discrete states reachable with real delays are the ones reachable with integer delays.  It
 knows nothing about zones, DBMs or extrapolation, which is the point.
@@ -15,15 +16,19 @@ knows nothing about zones, DBMs or extrapolation, which is the point.
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from fractions import Fraction
+from typing import Any
 
 from tafsm.expr import ClockConstraint, Ref, walk
 from tafsm.ir import Network, Reset
-from tafsm.semantics import ConcreteSemantics, ConcreteState, DState, System
+from tafsm.semantics import ConcreteSemantics, ConcreteState, DState, Joint, System
 
-__all__ = ["explore", "is_closed", "max_constant", "reachable_discrete", "reachable_locations"]
+from .algorithms import ExactStore, reach
+from .algorithms.reach import StateLimitExceeded
+
+__all__ = ["IntegerTimeSemantics", "StateLimitExceeded", "explore", "is_closed",
+           "max_constant", "reachable_discrete", "reachable_locations"]
 
 
 def max_constant(network: Network, params: Mapping[str, int] | None = None) -> int:
@@ -59,41 +64,68 @@ def is_closed(network: Network) -> bool:
     return True
 
 
-def explore(network: Network, params: Mapping[str, int] | None = None,
-            max_states: int = 1_000_000) -> set[ConcreteState]:
-    """Every concrete state reachable with integer delays (clock values capped at ``M + 1``).
+class IntegerTimeSemantics:
+    """The integer-time transition system of a network (the oracle's state space).
 
-    Raises ``RuntimeError`` beyond ``max_states`` states.
+    States are :class:`~tafsm.semantics.ConcreteState` with integer clock values capped at
+    ``M + 1``; the successors of a state are its discrete successors
+    (:class:`~tafsm.semantics.ConcreteSemantics`, labelled by the joint transition) and, when
+    the invariants allow it, the delay of one time unit (labelled ``1``).
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> ts = IntegerTimeSemantics(fischer.build(n=2, k=2))
+    >>> [s0] = ts.initial_states()
+    >>> [lab if lab == 1 else lab.describe() for lab, _ in ts.successors(s0)]
+    ['P1: A -> req', 'P2: A -> req', 1]
     """
-    system = System(network, params)
-    sem = ConcreteSemantics(system)
-    cap = Fraction(max_constant(network, params) + 1)
 
-    def capped(s: ConcreteState) -> ConcreteState:
+    def __init__(self, network: Network, params: Mapping[str, int] | None = None):
+        self.sem = ConcreteSemantics(System(network, params))
+        self.cap = Fraction(max_constant(network, params) + 1)
+
+    def _capped(self, s: ConcreteState) -> ConcreteState:
+        cap = self.cap
         if all(c <= cap for c in s.clocks):
             return s
         return ConcreteState(s.locs, s.vals, tuple(min(c, cap) for c in s.clocks))
 
-    seen: set[ConcreteState] = set()
-    todo: deque[ConcreteState] = deque()
-    for s in sem.initial_states():
-        s = capped(s)
-        seen.add(s)
-        todo.append(s)
-    one = Fraction(1)
-    while todo:
-        s = todo.popleft()
-        nxt = [t for _, t in sem.successors(s)]
-        if sem.can_delay(s, one):
-            nxt.append(sem.delay(s, one))
-        for t in nxt:
-            t = capped(t)
-            if t not in seen:
-                seen.add(t)
-                if len(seen) > max_states:
-                    raise RuntimeError(f"oracle: more than {max_states} concrete states")
-                todo.append(t)
-    return seen
+    def initial_states(self) -> list[ConcreteState]:
+        return [self._capped(s) for s in self.sem.initial_states()]
+
+    def successors(self, s: ConcreteState) -> Iterator[tuple[Joint | int, ConcreteState]]:
+        sem = self.sem
+        for j, t in sem.successors(s):
+            yield j, self._capped(t)
+        if sem.can_delay(s, _ONE):
+            yield 1, self._capped(sem.delay(s, _ONE))
+
+
+_ONE = Fraction(1)
+
+
+def explore(network: Network, params: Mapping[str, int] | None = None,
+            max_states: int = 1_000_000) -> set[ConcreteState]:
+    """Every concrete state reachable with integer delays (clock values capped at ``M + 1``).
+
+    Raises
+    ------
+    StateLimitExceeded
+        Beyond ``max_states`` states (a :class:`tafsm.errors.TafsmError`).
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> len(explore(fischer.build(n=2, k=1)))
+    57
+    """
+    store: ExactStore[ConcreteState, Any] = ExactStore(limit=max_states)
+    try:
+        reach(IntegerTimeSemantics(network, params), store, stop=False)
+    except StateLimitExceeded:
+        raise StateLimitExceeded(max_states, "concrete states (oracle)") from None
+    return set(store.states)
 
 
 def reachable_locations(network: Network, params: Mapping[str, int] | None = None,

@@ -622,7 +622,6 @@ def test_delay_interval_exact(Z, data):
     inside = [dbm.contains_point(Z, tuple([Fraction(0)] + [c + d for c in v[1:]])) for d in ds]
     if iv is None:
         assert not any(inside)
-        assert dbm.sample_delay(Z, v) is None
         return
     lo, ls, hi, hs = iv
 
@@ -634,10 +633,8 @@ def test_delay_interval_exact(Z, data):
     assert dbm.contains_point(Z, shift(lo)) == (not ls)
     if hi < INF:
         assert dbm.contains_point(Z, shift(hi)) == (not hs)
-    d = dbm.sample_delay(Z, v)
+    d = dbm.simplest_in(*iv)
     assert in_iv(d) and dbm.contains_point(Z, shift(d))
-    w = dbm.sample_in(Z, v)
-    assert w == shift(d)
 
 
 def test_simplest_in():
@@ -651,9 +648,35 @@ def test_simplest_in():
         dbm.simplest_in(F(1), True, F(1), False)
 
 
-def test_sample_in_fallback():
-    Z = dbm.from_constraints(2, [(1, 0, bound(1, False))])
-    assert dbm.sample_in(Z, (0, Fraction(3))) == dbm.sample(Z) == (0, 0)
+def _simplest_by_denominators(lo, ls, hi, hs):
+    """The definition: try denominators 1, 2, ... and the least numerator for each."""
+    q = 1
+    while True:
+        t = lo * q
+        p = t.numerator // t.denominator
+        if p < t or ls:
+            p += 1
+        cand = Fraction(p, q)
+        if hi >= INF or cand < hi or (cand == hi and not hs):
+            return cand
+        q += 1
+
+
+def test_simplest_in_matches_definition():
+    import random
+
+    rnd = random.Random(7)
+    for _ in range(2000):
+        a = Fraction(rnd.randint(0, 300), rnd.randint(1, 40))
+        b = a + Fraction(rnd.randint(0, 30), rnd.randint(1, 50))
+        ls, hs = rnd.random() < 0.5, rnd.random() < 0.5
+        if a == b and (ls or hs):
+            continue
+        assert dbm.simplest_in(a, ls, b, hs) == _simplest_by_denominators(a, ls, b, hs)
+        assert dbm.simplest_in(a, ls, INF, hs) == _simplest_by_denominators(a, ls, INF, hs)
+    # logarithmic, not linear, in the denominator
+    assert dbm.simplest_in(Fraction(93911, 1806), True, 52, True) == Fraction(52 * 1807 - 1, 1807)
+    assert dbm.simplest_in(Fraction(10**30 - 1, 10**30), True, 1, True).denominator > 10**30
 
 
 # ---------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from tafsm.runtime import replay
 from verification import dbm
 from verification.evidence import PROVED, UNKNOWN, VIOLATED
 from verification.queries import parse_query
-from verification.zones import EXTRAPOLATIONS, _simplest, check
+from verification.zones import EXTRAPOLATIONS, check
 
 
 def _zeno(reset_loop: bool, loop_guard=None):
@@ -265,20 +265,6 @@ def test_diagonal_model_falls_back_to_exact_zones():
     assert r.status in (VIOLATED, UNKNOWN)
 
 
-def test_simplest_rational_matches_dbm():
-    import random
-
-    rnd = random.Random(7)
-    for _ in range(2000):
-        a = Fraction(rnd.randint(0, 300), rnd.randint(1, 40))
-        b = a + Fraction(rnd.randint(0, 30), rnd.randint(1, 50))
-        ls, hs = rnd.random() < 0.5, rnd.random() < 0.5
-        if a == b and (ls or hs):
-            continue
-        assert _simplest(a, ls, b, hs) == dbm.simplest_in(a, ls, b, hs)
-    assert _simplest(Fraction(93911, 1806), True, 52, True) == Fraction(52 * 1807 - 1, 1807)
-
-
 @pytest.mark.parametrize("ex", EXTRAPOLATIONS)
 def test_sup_beyond_every_constant_is_exact(ex):
     """x is never compared with anything, yet bounded: 5 phases of 3 time units each."""
@@ -298,19 +284,54 @@ def test_sup_beyond_every_constant_is_exact(ex):
     assert check(m, "inf{P.stop}: P.x", extrapolation=ex).value == "12"
 
 
-def test_huge_exact_delays_serialise_and_parse_back():
-    """A DFS lasso of CSMA/CD squeezes a strict guard on each turn of a loop, so its exact
-    delays outgrow Python's 4300-digit int/str limit; evidence must stay exact, not crash."""
+@pytest.mark.parametrize("search", ["bfs", "dfs"])
+def test_csma_lasso_delays_stay_small(search):
+    """Issue 12 item 4: a lasso of CSMA/CD squeezes a strict guard on each turn of a loop; a
+    forward choice of the simplest delay per step compounded the denominators there (6674
+    digits).  The earliest firing times on the coarsest grid keep every delay short, exact
+    and replayed."""
     import json
-    import re
 
     from tafsm.models import csma
     from verification.evidence import TraceStep
-    from verification.zones import check
 
-    r = check(csma.build(n=2), "Station1.Retry --> Station1.Transm", search="dfs")
+    r = check(csma.build(n=2), "Station1.Retry --> Station1.Transm", search=search)
     assert r.status == "VIOLATED" and r.replayed and r.lasso_start is not None
-    text = json.dumps(r.to_json())
-    assert re.search(r"[0-9]{4301}", text)  # beyond the default int/str limit
-    back = [TraceStep.from_json(d) for d in json.loads(text)["trace"]]
+    assert len(r.trace) > 10
+    for s in r.trace:
+        assert len(str(s.delay.numerator)) + len(str(s.delay.denominator)) < 20
+        for c in s.clocks.values():
+            assert len(str(c)) < 20
+    back = [TraceStep.from_json(d) for d in json.loads(json.dumps(r.to_json()))["trace"]]
     assert [s.delay for s in back] == [s.delay for s in r.trace]
+
+
+def test_huge_exact_delays_serialise_and_parse_back():
+    """Evidence stays exact beyond Python's 4300-digit int/str limit."""
+    import json
+
+    from verification.evidence import TraceStep
+
+    d = Fraction(10**5000 + 1, 3**4000)
+    st = TraceStep(d, ("P.e0",), {"P.x": "0"}, {"P": "a"}, {})
+    back = TraceStep.from_json(json.loads(json.dumps(st.to_json())))
+    assert back.delay == d
+
+
+def test_integral_delays_when_the_path_allows():
+    """Delays are integers when integer firing times exist, and halves for ``0 < x < 1``."""
+    net = NetworkBuilder("grid")
+    t = net.template("T")
+    x = t.clock("x")
+    t.location("a", initial=True)
+    t.location("b")
+    t.location("c")
+    t.edge("a", "b", guard=(x > 0) & (x < 1))
+    t.edge("b", "c", guard=x > 3)
+    net.process("P", t)
+    m = net.build()
+    r = check(m, "E<> P.c")
+    _assert_replays(m, r)
+    assert [str(s.delay) for s in r.trace] == ["1/2", "3"]  # x = 7/2 > 3
+    r = check(m, "E<> P.b")
+    assert [str(s.delay) for s in r.trace] == ["1/2"]

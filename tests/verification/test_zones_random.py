@@ -47,7 +47,7 @@ def _locations(net):
 
 @settings(max_examples=MANY, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(closed_problems(), st.sampled_from(["lu", "alu", "m", "global"]),
+@given(closed_problems(), st.sampled_from(["lu", "extra-lu", "m", "global"]),
        st.sampled_from(["bfs", "dfs"]))
 def test_location_reachability_matches_integer_time_oracle(problem, extrapolation, search):
     net, params = problem

@@ -1,0 +1,221 @@
+"""Clock bounds for extrapolation: the static LU analysis and the bounds of a location vector.
+
+The static guard analysis of Behrmann, Bouyer, Fleury and Larsen: a constant compared with a
+clock in a location's invariant or an outgoing edge's guard propagates backwards along each
+process's edges until the clock is reset; a global location takes, per clock, the maximum over
+its processes; bounds that mention bounded integers are maximised over the declared ranges;
+parameters take the given valuation.  The query's own constants are added.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from tafsm.errors import TafsmError
+from tafsm.expr import BinOp, IntConst, Neg, Ref
+from tafsm.semantics import System
+
+from ..queries import StateFormula, int_range
+
+__all__ = ["NO", "ClockBounds", "fixed_invariants", "lu_bounds"]
+
+NO = -1  # "no constant" in L/U vectors
+
+
+def lu_bounds(system: System) -> tuple[list[list[list[int]]], list[list[list[int]]], list[str]]:
+    """Per-process, per-location lower/upper clock bounds ``L[p][l][x]``, ``U[p][l][x]``.
+
+    The static guard analysis: the constants of a location's invariant and of its outgoing
+    edges' guards, propagated backwards along the process's edges that do not reset the clock,
+    to a fixpoint.  Bounds mentioning bounded integers are maximised over the declared ranges.
+    Also returns the diagonal constraints found (their texts), for which LU is unsound.
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> L, U, diag = lu_bounds(System(fischer.build(n=2, k=2)))
+    >>> max(max(v) for v in U[0]), diag
+    (2, [])
+    """
+    dim = system.dim
+    Ls: list[list[list[int]]] = []
+    Us: list[list[list[int]]] = []
+    diagonals: list[str] = []
+    for p in system.processes:
+        t = p.template
+        resolve = system._resolver(p.name, t, {a.name: v for a, v in zip(t.args, p.args)})
+        nloc = len(p.location_names)
+        L = [[NO] * dim for _ in range(nloc)]
+        U = [[NO] * dim for _ in range(nloc)]
+
+        def note(li: int, xi: int, yi: int, op: str, lo: int, hi: int, text: str,
+                 L: list[list[int]] = L, U: list[list[int]] = U) -> None:
+            if xi and yi:
+                diagonals.append(text)
+                return
+            if yi == 0:  # x op c
+                c = hi
+                if op in (">", ">=", "=="):
+                    L[li][xi] = max(L[li][xi], c)
+                if op in ("<", "<=", "=="):
+                    U[li][xi] = max(U[li][xi], c)
+            else:  # 0 - y op c  (only from atoms written c op y)
+                c = -lo
+                if op in ("<", "<=", "=="):
+                    L[li][yi] = max(L[li][yi], c)
+                if op in (">", ">=", "=="):
+                    U[li][yi] = max(U[li][yi], c)
+
+        for li, loc in enumerate(t.locations):
+            for atom, (xi, yi, op, _fn) in zip(loc.invariant, p.invariants[li]):
+                lo, hi = int_range(atom.bound, resolve)
+                note(li, xi, yi, op, lo, hi, f"{p.name}.{loc.name}: invariant {atom}")
+        for fe in p.edges:
+            for atom, (xi, yi, op, _fn) in zip(fe.edge.clock_guard, fe.clock_atoms):
+                lo, hi = int_range(atom.bound, resolve)
+                note(fe.source, xi, yi, op, lo, hi, f"edge {fe.id}: guard {atom}")
+        resets = [frozenset(u[1] for u in fe.updates if u[0] == "reset") for fe in p.edges]
+        changed = True
+        while changed:
+            changed = False
+            for fe, rs in zip(p.edges, resets):
+                ls, lt = L[fe.source], L[fe.target]
+                us, ut = U[fe.source], U[fe.target]
+                for x in range(1, dim):
+                    if x in rs:
+                        continue
+                    if lt[x] > ls[x]:
+                        ls[x] = lt[x]
+                        changed = True
+                    if ut[x] > us[x]:
+                        us[x] = ut[x]
+                        changed = True
+        Ls.append(L)
+        Us.append(U)
+    return Ls, Us, diagonals
+
+
+def _fixed_bound(e: Any, resolve: Any) -> bool:
+    """True iff the integer expression ``e`` has one value in every discrete state: built
+    from literals, constants, parameters and template arguments with ``+ - *`` (which
+    cannot fail).  Conservative: anything else is False."""
+    if isinstance(e, IntConst):
+        return True
+    if isinstance(e, Ref):
+        try:
+            kind, what = resolve(e.name)
+        except TafsmError:
+            return False
+        return kind == "value" and isinstance(what, int)
+    if isinstance(e, Neg):
+        return _fixed_bound(e.arg, resolve)
+    if isinstance(e, BinOp):
+        return e.op in ("+", "-", "*") and _fixed_bound(e.left, resolve) \
+            and _fixed_bound(e.right, resolve)
+    return False
+
+
+def fixed_invariants(system: System) -> list[list[bool]] | None:
+    """``fixed[p][l]``: the invariant of location ``l`` of process ``p`` has constant bounds.
+
+    When every location of a location vector is fixed, ``System.invariant`` gives the same
+    constraints for all the vector's discrete states, and so does ``System.may_delay``
+    unless a channel is urgent (then it looks at the enabled transitions).  ``None`` when
+    some channel is urgent."""
+    if any(c.urgent for c in system.channels):
+        return None
+    out = []
+    for p in system.processes:
+        t = p.template
+        resolve = system._resolver(p.name, t, {a.name: v for a, v in zip(t.args, p.args)})
+        out.append([all(_fixed_bound(a.bound, resolve) for a in loc.invariant)
+                    for loc in t.locations])
+    return out
+
+
+class ClockBounds:
+    """The LU bounds of a network and a set of query formulas, per location vector.
+
+    Parameters
+    ----------
+    system : System
+    formulas : sequence of StateFormula
+        Their clock constants are added to every location's bounds.
+    ndim : int
+        DBM dimension (model clocks plus checker-only clocks, which get no model bounds).
+    force : mapping, optional
+        Clock -> constant raised into both bounds (``sup`` over a clock).
+
+    Attributes
+    ----------
+    L, U : list
+        Per process and location (see :func:`lu_bounds`).
+    diagonals : list of str
+        Diagonal constraints of the model and the formulas.
+    global_m : list of int
+        One maximal constant per clock over the whole network (the classic Extra_M bound).
+    """
+
+    def __init__(self, system: System, formulas: Sequence[StateFormula], ndim: int,
+                 force: Mapping[int, int] | None = None):
+        self.dim = system.dim
+        self.ndim = ndim
+        Ls, Us, diagonals = lu_bounds(system)
+        self.L, self.U = Ls, Us
+        self.diagonals = list(diagonals)
+        qlow: dict[int, int] = {}
+        qup: dict[int, int] = {}
+        for f in formulas:
+            lo, up = f.clock_constants()
+            for x, c in lo.items():
+                qlow[x] = max(qlow.get(x, NO), c)
+            for x, c in up.items():
+                qup[x] = max(qup.get(x, NO), c)
+            if f.has_diagonal:
+                self.diagonals.append(f"query formula {f}")
+        for x, c in (force or {}).items():
+            qlow[x] = max(qlow.get(x, NO), c)
+            qup[x] = max(qup.get(x, NO), c)
+        self.qlow, self.qup = qlow, qup
+        gm = [NO] * ndim
+        for pl, pu in zip(Ls, Us):
+            for lv, uv in zip(pl, pu):
+                for x in range(1, self.dim):
+                    gm[x] = max(gm[x], lv[x], uv[x])
+        for x, c in list(qlow.items()) + list(qup.items()):
+            gm[x] = max(gm[x], c)
+        self.global_m = gm
+
+    def local(self, locs: tuple[int, ...], extra: Mapping[int, tuple[int, int]] | None
+              ) -> tuple[list[int], list[int]]:
+        """``(L, U)`` of the location vector ``locs``: per clock, the maximum over its
+        processes' local bounds and the query constants; ``extra`` sets the bounds of
+        checker-only clocks."""
+        pad = [NO] * (self.ndim - self.dim)
+        if locs:
+            cols_l = zip(*[self.L[p][li] for p, li in enumerate(locs)])
+            cols_u = zip(*[self.U[p][li] for p, li in enumerate(locs)])
+            next(cols_l)  # the reference clock has no bounds
+            next(cols_u)
+            L = [NO, *(max(NO, *c) for c in cols_l), *pad]
+            U = [NO, *(max(NO, *c) for c in cols_u), *pad]
+        else:
+            L = [NO] * self.ndim
+            U = [NO] * self.ndim
+        for x, c in self.qlow.items():
+            L[x] = max(L[x], c)
+        for x, c in self.qup.items():
+            U[x] = max(U[x], c)
+        for x, (lc, uc) in (extra or {}).items():
+            L[x] = lc
+            U[x] = uc
+        return L, U
+
+    def largest(self) -> int:
+        """The largest constant compared with any clock (0 if none), query constants included."""
+        b = 0
+        for pl, pu in zip(self.L, self.U):
+            for lv, uv in zip(pl, pu):
+                b = max(b, max(lv), max(uv))
+        return max([b, *self.qlow.values(), *self.qup.values()])

@@ -1,0 +1,152 @@
+"""Passed lists of the zone graph (the stores of :func:`verification.algorithms.reach`).
+
+* :class:`SubsumptionStore` -- a node is new unless a stored node of the same discrete state
+  and mode covers it: aLU / aM simulation (O(n²) test, plans cached per location vector) or
+  inclusion, as the abstraction says; stored nodes the new one covers are dropped and marked
+  ``covered``.  Modes without subsumption (liveness restrictions) compare zones for equality.
+* :class:`LiveGraphStore` -- for liveness: nodes of the live mode are stored by equality and
+  the edges between them recorded (the graph whose components are searched for cycles);
+  other modes go to a :class:`SubsumptionStore`.
+
+Both keep their nodes in the zone graph's ``passed`` dict and count them in ``stored``, from
+which :func:`certificate` hashes the passed list.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Any
+
+from .. import dbm
+from .semantics import Node, Step, ZoneGraph
+
+__all__ = ["LiveGraphStore", "SubsumptionStore", "certificate"]
+
+
+class SubsumptionStore:
+    """The passed list with subsumption (see the module docstring)."""
+
+    def __init__(self, zg: ZoneGraph):
+        self.zg = zg
+        self.alu = zg.extrapolation.subsumption in ("alu", "aM")
+        self.subsume = {m: mode.subsume for m, mode in zg.modes.items()}
+        self._step_info: dict[Step | None, tuple[Any, dbm.AluPlan | None]] = {}
+
+    def covered(self, node: Node) -> bool:
+        return node.covered
+
+    def add(self, node: Node, source: Node | None = None, label: Step | None = None) -> bool:
+        """Insert into the passed list unless covered; returns whether it was added."""
+        zg = self.zg
+        info = self._step_info.get(node.step) if node.step is not None else None
+        if info is None:
+            key = (node.disc, node.mode)
+            plan = zg.alu_plan(node.disc, node.mode) if self.alu else None
+            info = (key, plan)
+            if node.step is not None:
+                self._step_info[node.step] = info
+        key, plan = info
+        passed = zg.passed
+        lst = passed.get(key)
+        if lst is None:
+            passed[key] = [node]
+            zg.stored += 1
+            return True
+        Z = node.zone
+        if not self.subsume[node.mode]:
+            for o in lst:
+                if o.zone == Z:
+                    return False
+            lst.append(node)
+            zg.stored += 1
+            return True
+        if plan is not None:
+            alu = dbm.alu_included_plan
+            for o in lst:
+                if alu(Z, o.zone, plan):
+                    return False
+            keep = []
+            for o in lst:
+                if alu(o.zone, Z, plan):
+                    o.covered = True
+                    zg.stored -= 1
+                else:
+                    keep.append(o)
+            if len(keep) != len(lst):
+                lst[:] = keep
+            lst.append(node)
+            zg.stored += 1
+            return True
+        for o in lst:
+            oz = o.zone
+            if oz is Z or all(map(int.__le__, Z, oz)):
+                return False
+        keep = []
+        for o in lst:
+            if all(map(int.__le__, o.zone, Z)):
+                o.covered = True
+                zg.stored -= 1
+            else:
+                keep.append(o)
+        keep.append(node)
+        passed[key] = keep
+        zg.stored += 1
+        return True
+
+
+class LiveGraphStore:
+    """Equality store with recorded edges for the live mode, subsumption elsewhere.
+
+    Attributes
+    ----------
+    nodes : list of Node
+        Live-mode nodes; ``node.nid`` is the index.
+    adj : list of list
+        ``adj[i]``: ``(j, step)`` for every explored step between live-mode nodes.
+    """
+
+    def __init__(self, zg: ZoneGraph, live_mode: int):
+        self.zg = zg
+        self.live = live_mode
+        self.other = SubsumptionStore(zg)
+        self.nodes: list[Node] = []
+        self.adj: list[list[tuple[int, Step]]] = []
+        self.index: dict[Any, Node] = {}
+
+    def covered(self, node: Node) -> bool:
+        return node.covered
+
+    def add(self, node: Node, source: Node | None = None, label: Step | None = None) -> bool:
+        if node.mode != self.live:
+            return self.other.add(node, source, label)
+        existing = self.index.get((node.disc, node.mode, node.zone))
+        record = source is not None and source.mode == self.live
+        if existing is not None:
+            if record:
+                self.adj[source.nid].append((existing.nid, label))  # type: ignore[union-attr,arg-type]
+            return False
+        node.nid = len(self.nodes)
+        self.nodes.append(node)
+        self.adj.append([])
+        self.index[(node.disc, node.mode, node.zone)] = node
+        self.zg.passed.setdefault((node.disc, node.mode), []).append(node)
+        self.zg.stored += 1
+        if record:
+            self.adj[source.nid].append((node.nid, label))  # type: ignore[union-attr,arg-type]
+        return True
+
+
+def certificate(zg: ZoneGraph) -> dict[str, Any]:
+    """The zone-graph summary of a finished search: number of stored symbolic states and a
+    sha256 of the sorted passed list (one line per node: locations, cells, mode, zone)."""
+    h = hashlib.sha256()
+    lines = []
+    for (d, mode), lst in zg.passed.items():
+        for n in lst:
+            lines.append(f"{d[0]}|{d[1]}|{mode}|{n.zone}")
+    lines.sort()
+    if lines:  # the bytes "line\n" for every line, in one update
+        lines.append("")
+        h.update("\n".join(lines).encode())
+        lines.pop()
+    return {"kind": "zone-graph", "stored": len(lines), "passed_sha256": h.hexdigest()}

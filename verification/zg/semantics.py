@@ -1,0 +1,536 @@
+"""The zone graph: symbolic states ``(discrete state, zone)`` and their successors.
+
+:class:`ZoneGraph` implements the transition-system protocol of :mod:`tafsm.semantics`
+(``initial_states()``; ``successors(node)``, each with the :class:`Step` taken) over the one
+transition relation (:meth:`tafsm.semantics.System.transitions`, ``invariant``,
+``may_delay``) with zones from :mod:`verification.dbm`.  A successor is ``guard ∩ Z``, then
+the resets, then the target invariant, then (unless time may not pass in the target: urgent
+or committed location, enabled urgent synchronisation) the delay closure ``up`` intersected
+with the invariant again, then the abstraction (an :class:`~verification.zg.extrapolation.
+Extrapolation`).
+
+A zone graph may carry *modes* (a product with a small observer: a restriction formula per
+mode, checker-only clocks with their own bounds, a ``switch`` function adding silent steps
+into another mode); the liveness and bounded-response checks of
+:mod:`verification.zg.checker` use them.  Everything that depends only on a discrete state
+(steps, invariants, deadlock regions) is computed once and cached.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from tafsm.errors import RangeError, TafsmError
+from tafsm.expr import And, BoolConst, Not, Or
+from tafsm.semantics import Constraint, DState, System, bound
+
+from .. import dbm
+from ..queries import LocAtom, StateFormula
+from .bounds import ClockBounds, fixed_invariants
+from .extrapolation import Extrapolation
+
+__all__ = ["Budget", "Mode", "Node", "Step", "Unsupported", "ZoneGraph", "discrete_truth",
+           "subtract", "subtract_all"]
+
+INF = dbm.INF
+
+
+class Unsupported(TafsmError):
+    """The query needs something the zone checker does not do (reported as UNKNOWN)."""
+
+
+class Budget(TafsmError):
+    """The state or time budget ran out (reported as UNKNOWN)."""
+
+
+# --------------------------------------------------------------------------------------------
+# steps and nodes
+
+
+@dataclass(eq=False, slots=True)
+class Step:
+    """One symbolic step: guard, resets, target constraints (invariant ∩ restriction).
+
+    Treated as immutable and compared by identity (``eq=False``); not ``frozen`` only because
+    a frozen dataclass's ``__init__`` (``object.__setattr__`` per field) is several times
+    slower, and one step is built per joint transition of every discrete state.
+    """
+
+    guard: tuple[Constraint, ...]
+    gzone: tuple[int, ...] | None  # an extra guard set (deadlock regions)
+    resets: tuple[tuple[int, int], ...]
+    tcons: tuple[Constraint, ...]
+    delay: bool
+    edges: tuple[str, ...] | None  # None: a silent observer step
+    target: DState
+    mode: int
+    tick: bool = False
+
+
+class Node:
+    """A symbolic state ``(discrete state, mode, zone)`` with its tree parent and the step
+    that reached it; ``covered`` once a later node subsumes it; ``nid`` its index in a
+    liveness graph."""
+
+    __slots__ = ("covered", "depth", "disc", "mode", "nid", "parent", "step", "zone")
+
+    def __init__(self, disc: DState, mode: int, zone: tuple[int, ...], parent: Node | None,
+                 step: Step | None, depth: int):
+        self.disc = disc
+        self.mode = mode
+        self.zone = zone
+        self.parent = parent
+        self.step = step
+        self.depth = depth
+        self.covered = False
+        self.nid = -1
+
+
+@dataclass
+class Mode:
+    """One mode of the observer product: the restriction that must hold in it, whether it is
+    the tick mode, whether stored zones subsume new ones, and the bounds of the checker-only
+    clocks (a negative pair frees the clock)."""
+
+    restriction: StateFormula | None = None
+    ticks: bool = False
+    subsume: bool = True
+    extra_bounds: dict[int, tuple[int, int]] | None = None  # extra clock -> (L, U)
+
+
+def _locations_only(e: Any) -> bool:
+    """True iff the condition is made of location atoms and constants only, so its truth
+    depends on the location vector alone (conservative: anything else is False)."""
+    t = type(e)
+    if t is LocAtom or t is BoolConst:
+        return True
+    if t is Not:
+        return _locations_only(e.arg)
+    if t is And or t is Or:
+        return all(_locations_only(a) for a in e.args)
+    return False
+
+
+def discrete_truth(f: StateFormula, d: DState) -> bool:
+    """``f.holds_discrete(d)`` for an ``is_discrete`` formula, memoised on the formula per
+    discrete state -- or per location vector when ``f`` mentions locations only (the usual
+    mutual-exclusion property: far fewer location vectors than discrete states)."""
+    memo = f.__dict__.get("_truth_memo")
+    if memo is None:
+        memo = f.__dict__["_truth_memo"] = ({}, _locations_only(f.expr))
+    cache, by_locs = memo
+    k = d[0] if by_locs else d
+    r = cache.get(k)
+    if r is None:
+        r = cache[k] = f.holds_discrete(d)
+    return r
+
+
+def subtract(A: tuple[int, ...], B: tuple[int, ...], n: int) -> list[tuple[int, ...]]:
+    """``A \\ B`` as a list of disjoint zones."""
+    if dbm.intersect(A, B) is None:
+        return [A]
+    out = []
+    cur: tuple[int, ...] | None = A
+    for i in range(n):
+        base = i * n
+        for j in range(n):
+            if i == j:
+                continue
+            raw = B[base + j]
+            if raw >= INF or cur is None:
+                continue
+            if cur[base + j] <= raw:
+                continue
+            neg = dbm.constrain(cur, j, i, 1 - raw)
+            if neg is not None:
+                out.append(neg)
+            cur = dbm.constrain(cur, i, j, raw)
+    return out
+
+
+def subtract_all(pieces: list[tuple[int, ...]], Bs: Iterable[tuple[int, ...]], n: int
+                  ) -> list[tuple[int, ...]]:
+    for B in Bs:
+        nxt = []
+        for A in pieces:
+            nxt.extend(subtract(A, B, n))
+        pieces = nxt
+        if not pieces:
+            break
+    return pieces
+
+
+# --------------------------------------------------------------------------------------------
+# the zone graph
+
+
+class ZoneGraph:
+    """The zone graph of ``system`` under one abstraction, with optional observer modes.
+
+    Parameters
+    ----------
+    system : System
+    formulas : sequence of StateFormula
+        The query's formulas (their clock constants join the clock bounds).
+    extra : int
+        Number of checker-only clocks (indices ``system.dim ..``).
+    extrapolation : Extrapolation
+    max_states, time_limit
+        Budgets (stored states; CPU seconds), enforced by :meth:`check_budget`.
+    force_bounds : mapping, optional
+        Clock -> constant raised into its bounds.
+
+    Attributes
+    ----------
+    modes : dict
+        Mode number -> :class:`Mode` (mode 0: the model itself).
+    switch : callable or None
+        ``switch(d, mode)`` -> extra silent steps from a discrete state (into another mode).
+    passed : dict
+        ``(discrete state, mode)`` -> stored nodes (the passed list of the last search).
+    explored, stored : int
+        Nodes expanded / stored (statistics; ``stored`` also drives the state budget).
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> from verification.zg.extrapolation import ALU
+    >>> zg = ZoneGraph(System(fischer.build(n=2, k=2)), [], 0, ALU, 1000, None)
+    >>> [root] = zg.initial_states()
+    >>> [step.edges for step, _node in zg.successors(root)]
+    [('P1.request',), ('P2.request',)]
+    """
+
+    def __init__(self, system: System, formulas: Sequence[StateFormula], extra: int,
+                 extrapolation: Extrapolation, max_states: int, time_limit: float | None,
+                 force_bounds: Mapping[int, int] | None = None):
+        self.system = system
+        self.dim = system.dim
+        self.ndim = system.dim + extra
+        self.max_states = max_states
+        self.time_limit = time_limit
+        self.t0 = time.process_time()
+        self.extrapolation = extrapolation
+        self.modes: dict[int, Mode] = {0: Mode()}
+        self.switch: Callable[[DState, int], list[Step]] | None = None
+        self.start_mode = 0
+        self.bounds = ClockBounds(system, formulas, self.ndim, force_bounds)
+        self.diagonals = self.bounds.diagonals
+        self._lu_cache: dict[Any, tuple[list[int], list[int]]] = {}
+        self._alu_plan_cache: dict[Any, dbm.AluPlan] = {}
+        self._steps_cache: dict[Any, list[Step]] = {}
+        self._error_cache: dict[DState, list[tuple[str, tuple[Constraint, ...]]]] = {}
+        self._inv_cache: dict[DState, tuple[tuple[Constraint, ...], bool]] = {}
+        self._inv_loc_cache: dict[tuple[int, ...], tuple[tuple[Constraint, ...], bool]] = {}
+        self._fixed_inv = fixed_invariants(system)
+        self._restr_cache: dict[Any, tuple[Constraint, ...] | None] = {}
+        self._nondead_cache: dict[DState, list[tuple[int, ...]]] = {}
+        self._dead_cache: dict[DState, list[tuple[int, ...]]] = {}
+        self._stuck_cache: dict[Any, list[tuple[int, ...]]] = {}
+        self.explored = 0
+        self.stored = 0
+        self.passed: dict[Any, list[Node]] = {}
+        self.univ = dbm.universe(self.ndim)
+        self.tick_clock = -1
+        self.tick_mode = -1
+
+    @property
+    def subsumption(self) -> str:
+        return self.extrapolation.subsumption
+
+    # ---- the transition-system protocol -------------------------------------------------
+    def initial_states(self) -> list[Node]:
+        """The initial node (in :attr:`start_mode`), or none if its zone is empty."""
+        d0 = self.system.initial()
+        m = self.start_mode
+        Z0 = self.initial_zone(d0, m)
+        if Z0 is None:
+            return []
+        return [Node(d0, m, self.extrapolate(Z0, d0, m), None, None, 0)]
+
+    def successors(self, node: Node) -> Iterator[tuple[Step, Node]]:
+        """Every step from ``node`` with a non-empty successor zone, and that successor.
+
+        Raises :class:`tafsm.errors.RangeError` when a transition whose update fails can be
+        taken from the node's zone."""
+        d, mode, Z = node.disc, node.mode, node.zone
+        succ = self.model_steps(d, mode)
+        self.raise_errors(d, Z)
+        if self.switch is not None:
+            succ = succ + self.switch(d, mode)
+        depth = node.depth + 1
+        successor = dbm.successor
+        exact = self.extrapolation.exact and not any(
+            m.extra_bounds for m in self.modes.values())
+        for st in succ:
+            if st.gzone is None:  # = post_exact(Z, st), without the indirection
+                Z1 = successor(Z, st.guard, st.resets, st.tcons, st.delay)
+            else:
+                Z1 = self.post_exact(Z, st)
+            if Z1 is None:
+                continue
+            if not exact:
+                Z1 = self.extrapolate(Z1, st.target, st.mode)
+            yield st, Node(st.target, st.mode, Z1, node, st, depth)
+
+    # ---- per discrete state data ------------------------------------------------------
+    def inv(self, d: DState) -> tuple[tuple[Constraint, ...], bool]:
+        r = self._inv_cache.get(d)
+        if r is None:
+            locs = d[0]
+            fixed = self._fixed_inv
+            if fixed is not None and all(fixed[p][li] for p, li in enumerate(locs)):
+                # the invariant and may_delay depend on the locations only: share them
+                # between the discrete states of one location vector
+                r = self._inv_loc_cache.get(locs)
+                if r is None:
+                    s = self.system
+                    r = self._inv_loc_cache[locs] = (tuple(s.invariant(d)), s.may_delay(d))
+            else:
+                s = self.system
+                r = (tuple(s.invariant(d)), s.may_delay(d))
+            self._inv_cache[d] = r
+        return r
+
+    def lu(self, d: DState, mode: int) -> tuple[list[int], list[int]]:
+        key = (d[0], mode)
+        r = self._lu_cache.get(key)
+        if r is not None:
+            return r
+        eb = self.modes[mode].extra_bounds or {}
+        L, U = self.bounds.local(d[0], eb)
+        r = self.extrapolation.select(L, U, self.bounds.global_m, eb)
+        self._lu_cache[key] = r
+        return r
+
+    def alu_plan(self, d: DState, mode: int) -> dbm.AluPlan:
+        """The LU bounds of ``d`` prepared for :func:`verification.dbm.alu_included_plan`
+        (cached per location vector and mode, like :meth:`lu`)."""
+        key = (d[0], mode)
+        r = self._alu_plan_cache.get(key)
+        if r is None:
+            L, U = self.lu(d, mode)
+            r = self._alu_plan_cache[key] = dbm.alu_plan(L, U, self.ndim)
+        return r
+
+    def restriction(self, d: DState, mode: int) -> tuple[Constraint, ...] | None:
+        """Constraints of the mode's restriction at ``d``; None if it is false there."""
+        R = self.modes[mode].restriction
+        if R is None:
+            return ()
+        key = (d, mode)
+        if key in self._restr_cache:
+            return self._restr_cache[key]
+        terms = R.zone_terms(d)
+        if any(dl is not None for _, dl in terms):
+            raise Unsupported("'deadlock' inside a liveness or bounded-response formula")
+        res: tuple[Constraint, ...] | None
+        if not terms:
+            res = None
+        elif any(not cons for cons, _ in terms):
+            res = ()
+        elif len(terms) == 1:
+            res = tuple(terms[0][0])
+        else:
+            # several clock terms: fine only if they describe the same convex set
+            zs = {dbm.constrain_all(self.univ, cons) for cons, _ in terms}
+            zs.discard(None)
+            if not zs:
+                res = None
+            elif len(zs) == 1 or any(all(dbm.includes(z, o) for o in zs) for z in zs):
+                big = next(z for z in zs if all(dbm.includes(z, o) for o in zs))
+                res = tuple(dbm.constraints(big))
+            else:
+                raise Unsupported(f"the formula '{R}' is a disjunction of clock constraints in "
+                                   "one discrete state (not convex)")
+        self._restr_cache[key] = res
+        return res
+
+    def raw_steps(self, d: DState) -> list[Step]:
+        """The model's transitions from ``d`` (unrestricted, target mode 0)."""
+        key = (d, None)
+        r = self._steps_cache.get(key)
+        if r is not None:
+            return r
+        out = []
+        errors = []
+        for j in self.system.transitions(d):
+            if j.error is not None:  # taking it raises: checked against each zone of d
+                errors.append((j.error, j.guard))
+                continue
+            tinv, tdelay = self.inv(j.target)
+            out.append(Step(j.guard, None, j.resets, tinv, tdelay, j.ids, j.target, 0))
+        self._steps_cache[key] = out
+        self._error_cache[d] = errors
+        return out
+
+    def raise_errors(self, d: DState, Z: dbm.Zone) -> None:
+        """Raise :class:`RangeError` if, at some valuation of ``Z`` (in discrete state ``d``),
+        a joint transition whose update fails can be taken (its clock guard holds)."""
+        errors = self._error_cache.get(d)
+        if errors is None:
+            self.raw_steps(d)
+            errors = self._error_cache[d]
+        for msg, guard in errors:
+            if dbm.constrain_all(Z, guard) is not None:
+                raise RangeError(msg)
+
+    def model_steps(self, d: DState, mode: int) -> list[Step]:
+        key = (d, mode)
+        r = self._steps_cache.get(key)
+        if r is not None:
+            return r
+        raw = self.raw_steps(d)
+        if self.modes[mode].restriction is None:
+            if mode == 0:
+                out = raw
+            else:
+                out = [Step(s.guard, None, s.resets, s.tcons, s.delay, s.edges, s.target, mode)
+                       for s in raw]
+        else:
+            out = []
+            for s in raw:
+                rc = self.restriction(s.target, mode)
+                if rc is None:
+                    continue
+                out.append(Step(s.guard, None, s.resets, s.tcons + rc, s.delay, s.edges,
+                                 s.target, mode))
+        self._steps_cache[key] = out
+        return out
+
+    def nondead(self, d: DState) -> list[tuple[int, ...]]:
+        """Zones of valuations from which some discrete transition is possible (now or after
+        a delay) in ``d``."""
+        r = self._nondead_cache.get(d)
+        if r is not None:
+            return r
+        inv, delay = self.inv(d)
+        out = []
+        for st in self.raw_steps(d):
+            E = dbm.constrain_all(self.univ, inv + st.guard)
+            if E is None:
+                continue
+            W = dbm.constrain_all(self.univ, st.tcons)
+            for c, v in reversed(st.resets):
+                if W is None:
+                    break
+                W = dbm.constrain_all(W, ((c, 0, bound(v, False)), (0, c, bound(-v, False))))
+                if W is not None:
+                    W = dbm.free(W, c)
+            if W is None:
+                continue
+            E = dbm.intersect(E, W)
+            if E is None:
+                continue
+            if delay:
+                E = dbm.constrain_all(dbm.down(E), inv)
+                if E is None:
+                    continue
+            out.append(E)
+        self._nondead_cache[d] = out
+        return out
+
+    def dead(self, d: DState) -> list[tuple[int, ...]]:
+        """Disjoint zones of deadlocked valuations of ``d`` (within its invariant)."""
+        r = self._dead_cache.get(d)
+        if r is not None:
+            return r
+        inv, _ = self.inv(d)
+        base = dbm.constrain_all(self.univ, inv)
+        r = [] if base is None else subtract_all([base], self.nondead(d), self.ndim)
+        self._dead_cache[d] = r
+        return r
+
+    def stuck(self, d: DState, mode: int) -> list[tuple[int, ...]]:
+        """Deadlocked valuations whose whole future stays inside the mode's restriction."""
+        key = (d, mode)
+        r = self._stuck_cache.get(key)
+        if r is not None:
+            return r
+        pieces = self.dead(d)
+        rc = self.restriction(d, mode)
+        if rc is None:
+            pieces = []
+        elif pieces and rc:
+            inv, delay = self.inv(d)
+            R = dbm.constrain_all(self.univ, rc)
+            if R is None:
+                pieces = []
+            else:
+                invz = dbm.constrain_all(self.univ, inv)
+                outside = [] if invz is None else subtract(invz, R, self.ndim)
+                bad = [dbm.down(z) for z in outside] if delay else outside
+                pieces = [q for q in (dbm.intersect(p, R) for p in pieces) if q is not None]
+                pieces = subtract_all(pieces, bad, self.ndim)
+        self._stuck_cache[key] = pieces
+        return pieces
+
+    # ---- zone operations ----------------------------------------------------------------
+    def extrapolate(self, Z: tuple[int, ...], d: DState, mode: int) -> tuple[int, ...]:
+        ex = self.extrapolation
+        eb = self.modes[mode].extra_bounds
+        if ex.exact:
+            return ex.extrapolate(Z, (), (), eb)
+        L, U = self.lu(d, mode)
+        return ex.extrapolate(Z, L, U, eb)
+
+    @staticmethod
+    def post_exact(Z: tuple[int, ...], st: Step) -> tuple[int, ...] | None:
+        if st.gzone is None:  # the common case: one fused kernel (same result)
+            return dbm.successor(Z, st.guard, st.resets, st.tcons, st.delay)
+        Z1 = dbm.constrain_all(Z, st.guard)
+        if Z1 is None:
+            return None
+        if st.gzone is not None:
+            Z1 = dbm.intersect(Z1, st.gzone)
+            if Z1 is None:
+                return None
+        for c, v in st.resets:
+            Z1 = dbm.reset(Z1, c, v)
+        Z1 = dbm.constrain_all(Z1, st.tcons)
+        if Z1 is None:
+            return None
+        if st.delay:
+            Z1 = dbm.constrain_all(dbm.up(Z1), st.tcons)
+        return Z1
+
+    def initial_zone(self, d: DState, mode: int) -> tuple[int, ...] | None:
+        inv, delay = self.inv(d)
+        rc = self.restriction(d, mode)
+        if rc is None:
+            return None
+        tcons = inv + rc
+        Z = dbm.constrain_all(dbm.zero(self.ndim), tcons)
+        if Z is None:
+            return None
+        if delay:
+            Z = dbm.constrain_all(dbm.up(Z), tcons)
+        return Z
+
+    def initial_tcons(self, d: DState, mode: int) -> tuple[tuple[Constraint, ...], bool]:
+        inv, delay = self.inv(d)
+        rc = self.restriction(d, mode) or ()
+        return inv + rc, delay
+
+    # ---- budgets ------------------------------------------------------------------------
+    def check_budget(self) -> None:
+        if self.stored > self.max_states:
+            raise Budget(f"state budget exhausted (max_states={self.max_states})")
+        if self.time_limit is not None and time.process_time() - self.t0 > self.time_limit:
+            raise Budget(f"time limit exhausted (time_limit={self.time_limit} s)")
+
+
+    @staticmethod
+    def path(node: Node) -> list[Step]:
+        """The steps from the initial node to ``node`` (along the parent links)."""
+        steps = []
+        n: Node | None = node
+        while n is not None and n.step is not None:
+            steps.append(n.step)
+            n = n.parent
+        steps.reverse()
+        return steps
