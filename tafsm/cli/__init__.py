@@ -22,6 +22,7 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "UsageE
 #: The modules of this package that contribute sub-commands, in help order.
 COMMAND_MODULES: tuple[str, ...] = (
     "core",
+    "nn",
 )
 
 
