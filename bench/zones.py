@@ -9,7 +9,7 @@ holds) with
 
 * ``lu`` -- the default: aLU subsumption over exact zones, local LU bounds;
 * ``extra-lu`` -- Extra+_LU zones with inclusion (TChecker's ``covreach`` configuration);
-* ``global`` -- the baseline, measured in the same run: classic Extra_M with one global
+* ``global`` -- the baseline, measured in the same run: Extra+_M with one global
   maximal constant per clock and plain inclusion (up to ``--baseline-max-n``; it explodes).
 
 Visited = symbolic states taken from the waiting list and expanded, stored = passed list at the
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-n", type=int, default=8)
     ap.add_argument("--with-9", action="store_true", help="also N = 9 (about a minute)")
     ap.add_argument("--baseline-max-n", type=int, default=6,
-                    help="largest N for the global-Extra_M baseline (it explodes)")
+                    help="largest N for the global-Extra+_M baseline (it explodes)")
     ap.add_argument("--repeat", type=int, default=1, help="best CPU time of this many runs")
     ap.add_argument("--time-limit", type=float, default=600.0)
     args = ap.parse_args(argv)

@@ -7,6 +7,7 @@ from fractions import Fraction
 import pytest
 
 from tafsm import NetworkBuilder
+from tafsm.errors import ModelError
 from tafsm.expr import ClockRef
 from tafsm.ir import Query
 from tafsm.missions import get_model
@@ -335,3 +336,34 @@ def test_integral_delays_when_the_path_allows():
     assert [str(s.delay) for s in r.trace] == ["1/2", "3"]  # x = 7/2 > 3
     r = check(m, "E<> P.b")
     assert [str(s.delay) for s in r.trace] == ["1/2"]
+
+
+def test_global_baseline_is_extra_plus_m_and_says_so():
+    """The ``"global"`` baseline runs Extra+_M (``extra_lu_plus(Z, M, M)``) with one global M,
+    and its evidence says Extra+M, not Extra_M (the two differ on this zone)."""
+    from verification.zg.extrapolation import GLOBAL_EXTRA_M
+
+    r = check(fischer.build(n=2, k=2), fischer.mutex_query(2), extrapolation="global")
+    assert r.options["extrapolation"] == "global" and r.certificate["abstraction"] == "global"
+    assert r.options["abstraction"].startswith("Extra+M zones, one global maximal constant")
+    Z = dbm.from_constraints(3, [(0, 2, -2), (1, 2, -2), (2, 1, 6)])
+    M = [-1, 3, 1]
+    assert dbm.extra_m(Z, M) != dbm.extra_lu_plus(Z, M, M)
+    L, U = GLOBAL_EXTRA_M.select([-1, 0, 0], [-1, 0, 0], M, None)
+    assert GLOBAL_EXTRA_M.extrapolate(Z, L, U, None) == dbm.extra_lu_plus(Z, M, M)
+
+
+def test_extrapolation_strategies_by_name_or_object():
+    from verification.zg import extrapolation as X
+
+    net = fischer.build(n=2, k=2)
+    for name, strategy in X.EXTRAPOLATIONS.items():
+        a = check(net, "E<> P1.cs", extrapolation=name)
+        b = check(net, "E<> P1.cs", extrapolation=strategy)
+        assert a.options["extrapolation"] == b.options["extrapolation"] == strategy.name
+        assert a.stats["explored"] == b.stats["explored"]
+    # the symmetric counterpart is chosen for deadlock, and named in the evidence
+    r = check(net, "A[] not deadlock")
+    assert r.options["extrapolation"] == "am" and r.options["requested_extrapolation"] == "lu"
+    with pytest.raises(ModelError, match="unknown extrapolation 'alu'"):
+        check(net, "E<> P1.cs", extrapolation="alu")
