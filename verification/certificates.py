@@ -952,7 +952,7 @@ class _Concrete:
                     cuts.add(Fraction(c))
         pts = sorted(cuts)
         out = list(pts)
-        out += [(a + b) / 2 for a, b in zip(pts, pts[1:])]
+        out += [(a + b) / 2 for a, b in itertools.pairwise(pts)]
         out.append(pts[-1] + 1)
         return sorted(out)
 

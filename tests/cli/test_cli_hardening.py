@@ -1,0 +1,239 @@
+"""Issue 15 on the command line: nonsense budgets, bad paths, query errors, Ctrl-C, pipes.
+
+Usage errors run in-process through ``tafsm.cli.main``; signals, pipes and ``/dev/full`` run
+``python -m tafsm`` in a subprocess with a bounded timeout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tafsm.cli import main
+
+TIMEOUT = 120
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def tafsm(*argv, **kw):
+    return subprocess.run([sys.executable, "-m", "tafsm", *argv], capture_output=True,
+                          text=True, timeout=TIMEOUT, check=False, **kw)
+
+
+# ---- nonsense budgets: usage errors naming the flag (item 6) ------------------------------
+
+
+@pytest.mark.parametrize("argv,flag", [
+    (["check", "vtxo", "--time-limit", "nan"], "--time-limit"),
+    (["check", "vtxo", "--time-limit", "-1"], "--time-limit"),
+    (["check", "vtxo", "--time-limit", "inf"], "--time-limit"),
+    (["check", "vtxo", "--max-states", "0"], "--max-states"),
+    (["verify", "vtxo", "--timeout", "nan"], "--timeout"),
+    (["check", "vtxo", "--max-memory", "-5"], "--max-memory"),
+    (["run", "vtxo", "--max-steps", "-1"], "--max-steps"),
+    (["run", "vtxo", "--until", "-1"], "--until"),
+    (["run", "vtxo", "--until", "nan"], "--until"),
+    (["run", "vtxo", "--until", "abc"], "--until"),
+    (["run", "vtxo", "--until", "1e999999999"], "--until"),
+    (["run", "vtxo", "--event", "5:"], "--event"),
+    (["run", "vtxo", "--event", "abc:accuracy_lost"], "--event"),
+    (["run", "vtxo", "--event", "5:no_such_channel"], "--event"),
+    (["run", "vtxo", "--until", "100", "--event", "200:accuracy_lost"], "--event"),
+    (["synth", "vtxo", "--param", "zzz"], "--param zzz"),
+    (["synth", "vtxo", "--param", "u2", "--query", "E<> Mission.End"], "--query"),
+    (["check", "vtxo", "--param", "u2=" + "9" * 5000], "--param"),
+])
+def test_nonsense_is_a_usage_error_naming_the_flag(capsys, argv, flag):
+    t0 = time.monotonic()
+    code, out, err = run(capsys, *argv)
+    assert code == 2, (out, err)
+    assert flag in err and "Traceback" not in err
+    assert time.monotonic() - t0 < 30  # refused, not run
+
+
+def test_until_bounded_number_sizes_do_not_hang(capsys):
+    from tafsm.errors import InvalidDelay
+    from tafsm.missions import get_model
+    from tafsm.runtime import Supervisor
+
+    sup = Supervisor(get_model("vtxo"))
+    t0 = time.monotonic()
+    with pytest.raises(InvalidDelay, match="too large"):
+        sup.delay("1/" + "9" * 2_000_000)
+    assert time.monotonic() - t0 < 2
+
+
+# ---- queries (item 4, the CLI side) --------------------------------------------------------
+
+
+def test_a_misspelt_query_is_exit_2_with_the_message_in_the_table(capsys):
+    code, out, err = run(capsys, "check", "vtxo", "--query", "E<> Misson.End")
+    assert code == 2
+    assert "ERROR" in out and "Misson" in out and "did you mean" in out
+    assert "Misson" in err
+
+
+def test_a_query_error_in_json_is_a_document_and_exit_2(capsys):
+    code, out, _ = run(capsys, "check", "vtxo", "--query", "E<> Misson.End", "--json")
+    assert code == 2
+    doc = json.loads(out)
+    assert doc["errors"][0]["query"] == "E<> Misson.End" and "results" not in doc
+
+
+@pytest.mark.parametrize("content,why", [
+    (b"", "no query"),
+    ("E<> Mission.End\n".encode("utf-16"), "UTF-16"),
+    (b"\x7fELF\x02\x01\x00\x00\xff\xfe", "UTF-8"),
+    (b"E<> Mission.End\x00\n", "NUL"),
+])
+def test_bad_query_files(capsys, tmp_path, content, why):
+    f = tmp_path / "q.q"
+    f.write_bytes(content)
+    code, _, err = run(capsys, "check", "vtxo", "--queries", str(f))
+    assert code == 2 and why in err and str(f) in err
+
+
+def test_query_files_that_are_not_files(capsys, tmp_path):
+    assert run(capsys, "check", "vtxo", "--queries", str(tmp_path / "none.q"))[0] == 2
+    code, _, err = run(capsys, "check", "vtxo", "--queries", str(tmp_path))
+    assert code == 2 and "directory" in err
+
+
+def test_internal_errors_are_exit_3_never_unknown(capsys, monkeypatch):
+    import verification.check
+    from verification.zones import ConcretisationError
+
+    def boom(*a, **k):
+        raise ConcretisationError("abstract path not feasible")
+
+    monkeypatch.setattr(verification.check, "check", boom)
+    code, out, err = run(capsys, "check", "vtxo", "--query", "E<> Mission.End")
+    assert code == 3 and "UNKNOWN" not in out
+    assert "internal error" in err and "please report" in err and "Traceback" not in err
+
+    def bug(*a, **k):
+        raise KeyError("delay")
+
+    monkeypatch.setattr(verification.check, "check", bug)
+    code, _, err = run(capsys, "check", "vtxo", "--query", "E<> Mission.End")
+    assert code == 3 and "KeyError" in err
+
+
+# ---- paths (I/O tracebacks) -----------------------------------------------------------------
+
+
+def test_unwritable_outputs_are_refused_before_the_work(capsys, tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    t0 = time.monotonic()
+    code, out, err = run(capsys, "verify", "vtxo", "--out", str(f))
+    assert code == 2 and "not a directory" in err and out == ""
+    assert time.monotonic() - t0 < 10
+    assert run(capsys, "check", "vtxo", "--trace-out", str(f))[0] == 2
+    assert run(capsys, "run", "vtxo", "--trace", str(tmp_path))[0] == 2  # a directory
+    code, _, err = run(capsys, "run", "vtxo", "--trace", str(tmp_path / "no" / "t.jsonl"))
+    assert code == 2 and "no such directory" in err
+    code, _, err = run(capsys, "export", "uppaal", "vtxo", "-o", str(tmp_path))
+    assert code == 2 and "directory" in err
+
+
+def test_a_directory_named_like_a_model_file(capsys, tmp_path):
+    d = tmp_path / "d.py"
+    d.mkdir()
+    code, _, err = run(capsys, "show", str(d))
+    assert code == 2 and "is a directory" in err
+    x = tmp_path / "m.xml"
+    x.mkdir()
+    assert run(capsys, "import", "uppaal", str(x))[0] == 2
+
+
+def test_a_failing_model_file_names_file_and_line(capsys, tmp_path):
+    f = tmp_path / "bad.py"
+    f.write_text("x = 1\nraise RuntimeError('oops')\n")
+    code, _, err = run(capsys, "show", str(f))
+    assert code == 2 and "bad.py" in err and "line 2" in err and "oops" in err
+
+
+def test_trace_files_get_safe_names(capsys, tmp_path):
+    q = tmp_path / "q.q"
+    q.write_text("// @id A\x01B/../x expected=holds\nE<> Mission.End\n")
+    out = tmp_path / "traces"
+    code, _, _ = run(capsys, "check", "vtxo", "--queries", str(q), "--trace-out", str(out))
+    assert code == 0 and os.listdir(out) == ["A_B_.._x.json"]
+
+
+def test_run_trace_is_replayable_and_undelivered_events_are_reported(capsys, tmp_path):
+    from tafsm.missions import get_model
+    from tafsm.runtime import replay
+
+    trace = tmp_path / "t.jsonl"
+    code, out, _ = run(capsys, "run", "vtxo", "--trace", str(trace), "--json")
+    assert code == 0 and replay(get_model("vtxo"), None, str(trace)).ok
+    assert json.loads(out)["undelivered_events"] == []
+    # the run stops (step bound) before the event: it is listed, not dropped
+    code, out, _ = run(capsys, "run", "vtxo", "--event", "9e6:accuracy_lost", "--max-steps", "3")
+    assert code == 0 and "accuracy_lost at t=9000000 was not delivered" in out
+
+
+def test_stdout_to_dev_full_and_a_closed_pipe():
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([sys.executable, "-m", "tafsm", "show", "vtxo", "--json"],
+                           stdout=full, stderr=subprocess.PIPE, text=True, timeout=TIMEOUT,
+                           check=False)
+    assert p.returncode == 2 and "standard output" in p.stderr and "Traceback" not in p.stderr
+    p = subprocess.Popen([sys.executable, "-m", "tafsm", "show", "vtxo", "--json"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert p.stdout.read(10)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=TIMEOUT) == 141 and "Traceback" not in err and "Exception" not in err
+
+
+# ---- Ctrl-C (item 3) -----------------------------------------------------------------------
+
+
+def _interrupt_after(seconds, *argv):
+    p = subprocess.Popen([sys.executable, "-m", "tafsm", *argv], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(seconds)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=TIMEOUT)
+    return p.returncode, out, err
+
+
+def test_ctrl_c_during_a_z3_call_is_no_verdict():
+    # the SMT engine needs far more than 4 s for this query on vtxo (BMC to depth ~25)
+    code, out, err = _interrupt_after(4, "check", "vtxo", "--engine", "smt", "--query",
+                                      "E<> Mission.End", "--query", "A[] not deadlock")
+    assert code == 130, (out, err)
+    assert "Traceback" not in err and "BOUNDED" not in out and "PROVED" not in out
+    assert out.count("interrupted") == 2
+
+
+def test_ctrl_c_during_verify_reports_finished_rows_and_exits_130(tmp_path):
+    code, out, err = _interrupt_after(5, "verify", "vtxo", "--out", str(tmp_path / "o"))
+    assert code == 130 and "Traceback" not in err
+    assert "all as expected" not in out and "zones only" not in out
+    assert "INTERRUPTED" in out or "interrupted" in err
+
+
+def test_wall_clock_budget_of_the_whole_command():
+    t0 = time.monotonic()
+    p = tafsm("check", "vtxo", "--engine", "smt", "--timeout", "3", "--json")
+    assert time.monotonic() - t0 < 30
+    doc = json.loads(p.stdout)
+    reasons = {r["reason"] for r in doc["results"] if r["status"] == "UNKNOWN"}
+    assert p.returncode == 1 and any("--timeout 3" in (x or "") for x in reasons)
