@@ -546,3 +546,51 @@ def test_vtxo_paper_model_executes_until_its_first_nondeterminism():
         assert isinstance(exc, (AmbiguousChoice, Timelock))
     assert sup.records[1]["kind"] == "delay"
     assert not math.isnan(float(sup.time))
+
+
+# ---- API misuse is the project's error, never a bare TypeError (issue 15) -----------------
+
+
+@pytest.mark.parametrize("args", [(None,), ("vtxo",), (VTXO, [("u2", 48)]), (VTXO, None, 3)])
+def test_supervisor_misuse_is_a_supervisor_error(args):
+    with pytest.raises(SupervisorError, match="Supervisor|params|trace"):
+        Supervisor(*args)
+
+
+@pytest.mark.parametrize("edges", [None, 3, [], [None], ["Mission.k04", 3], b"Mission.k04",
+                                   {"Mission.k04"}])
+def test_fire_misuse_is_a_supervisor_error_not_safe_mode(edges):
+    sup = Supervisor(VTXO)
+    with pytest.raises(SupervisorError, match="fire"):
+        sup.fire(edges)
+    assert not sup.in_safe_mode  # a programming error is not a mission event
+
+
+@pytest.mark.parametrize("run_kw", [{"max_steps": -1}, {"max_steps": 0}, {"max_steps": 2.5},
+                                    {"events": [(5, None)]}, {"events": [5]},
+                                    {"events": [("nan", "accuracy_lost")]}])
+def test_run_misuse_is_a_supervisor_error(run_kw):
+    with pytest.raises(SupervisorError):
+        Supervisor(VTXO).run(until=10, **run_kw)
+
+
+def test_event_needs_a_channel_name():
+    with pytest.raises(SupervisorError, match="channel name"):
+        Supervisor(VTXO).event(None)
+
+
+def test_huge_numbers_are_refused_quickly():
+    import time
+
+    sup = Supervisor(VTXO)
+    t0 = time.monotonic()
+    for d in ("1e999999999", "1/" + "9" * 2_000_000, F(10) ** 200_000):
+        with pytest.raises(InvalidDelay, match="too large"):
+            sup.delay(d)
+    assert time.monotonic() - t0 < 2
+    assert sup.time == 0
+
+
+def test_events_not_delivered_are_reported():
+    res = Supervisor(VTXO).run(until=100, events=[(50, "accuracy_lost"), (10 ** 9, "accuracy_lost")])
+    assert res.pending_events == [(F(10 ** 9), "accuracy_lost")]
