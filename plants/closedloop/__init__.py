@@ -1,0 +1,1 @@
+"""Closed loop: the verified supervisor drives the vehicle simulations."""
