@@ -394,8 +394,9 @@ def bound_rows(net: ReluNetwork, lo: np.ndarray, hi: np.ndarray, A: list[list[Fr
     """A rigorous upper bound of ``max_x min_i g_i(net.evaluate(x))`` over the float box
     ``[lo, hi]`` by ``method`` in ``interval | linear | lp | complete`` and, for
     ``complete``, the best evaluated value (``(lower, upper)``; others give ``lower = -inf``).
-    ``complete`` runs the B&B to the exact maximum (threshold +inf: it stops when the bracket
-    closes or the budget runs out)."""
+    ``complete`` runs the B&B towards the exact maximum: it stops when the rigorous upper end
+    is within a relative 1e-6 of the best evaluated value, or the budget runs out; the upper
+    end returned is always rigorous."""
     opts = opts or Options()
     flo = tuple(Fraction(float(v)) for v in lo)
     fhi = tuple(Fraction(float(v)) for v in hi)
@@ -424,6 +425,7 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
     s.try_points(np.array(pts))
     ub = s.node_ub({}, root)
     heap = [(-ub, 0, {}, root, False)]
+    dropped = -np.inf  # the rigorous bound of every subdomain closed within tol of best
     cnt = 0
     while heap and s.stats["nodes"] < s.opts.max_nodes and s.clock.left() > 0:
         negub, _, splits, nb, md = heapq.heappop(heap)
@@ -433,7 +435,8 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
         s.stats["nodes"] += 1
         unst = nb.unstable(s.net, splits)
         if not unst:
-            continue  # exact LP: its optimum was evaluated, best >= it up to rounding
+            dropped = max(dropped, -negub)  # exact LP: its optimum was evaluated
+            continue
         if not md and len(unst) <= s.opts.milp_max_unstable:
             md = True
             r = milp_max(s.net, nb.bounds, s.l0, s.u0, s.obj, splits, s.s_range(nb),
@@ -450,7 +453,9 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
             if cub > s.best + tol * (1 + abs(s.best)):
                 cnt += 1
                 heapq.heappush(heap, (-cub, cnt, ch, cb, md))
-    upper = max([-h[0] for h in heap], default=s.best)
+            else:
+                dropped = max(dropped, cub)
+    upper = max([-h[0] for h in heap] + [dropped])
     return s.best, max(upper, s.best)
 
 

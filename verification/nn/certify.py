@@ -139,7 +139,8 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
     dimension relative to the domain, halved); a box is *proved* when all six are.
 
     ``max_boxes`` bounds the number of boxes examined (deterministic); ``time_limit`` is the
-    outer guard.  A counterexample stops the refinement of its property (status VIOLATED).
+    outer guard.  A counterexample makes the status VIOLATED; refinement goes on (within the
+    budget) so that the proved fraction of the domain is still measured.
     Writes ``props/<name>.vnnlib`` (over the whole domain) and ``certificate.json`` to
     ``out_dir`` when given.
     """
@@ -189,9 +190,8 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
                                  "out_lo": [float(v) for v in L],
                                  "out_hi": [float(v) for v in Uu], "depth": depth})
             continue
-        if box_cex:  # a counterexample inside: this box can never be proved
+        if box_cex:  # a counterexample inside: this box is never proved, its parts may be
             violated_boxes += 1
-            continue
         w = (hi - lo) / np.where(dhi > dlo, dhi - dlo, 1.0)
         d = int(np.argmax(w))
         mid = float(0.5 * (lo[d] + hi[d]))
