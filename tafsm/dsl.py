@@ -476,7 +476,35 @@ class NetworkBuilder(_Scope):
             origin=self.origin,
         )
         problems.extend(validate(net))
+        if not problems:  # the catalogue is parsed against the (otherwise valid) network
+            problems.extend(query_problems(net))
         if problems:
             raise ValidationError(problems)
         return net
+
+
+def query_problems(net: Network) -> list[ModelError]:
+    """One :class:`ModelError` per catalogue query that does not parse against ``net``, naming
+    the requirement id (and where the query was declared).
+
+    >>> b = NetworkBuilder("typo")
+    >>> t = b.template("Phases")
+    >>> _ = t.location("End", initial=True)
+    >>> _ = b.process("Mission", t)
+    >>> _ = b.query("REQ-1", "E<> Misson.End")
+    >>> b.build()  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    tafsm.errors.ValidationError: 1 problem(s) in the model:
+      - ...: requirement REQ-1: query 'E<> Misson.End': column 5: unknown name 'Misson' (did you mean 'Mission'?)
+    """
+    from .query import parse_query
+
+    out: list[ModelError] = []
+    for q in net.queries:
+        try:
+            parse_query(q.formula, net)
+        except ModelError as exc:
+            out.append(ModelError(str(exc), f"requirement {q.id}", q.origin))
+    return out
 

@@ -19,7 +19,6 @@ rates, external libraries, channel priorities, ``break``/``continue``, ``switch`
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -45,78 +44,7 @@ __all__ = [
 ]
 
 
-class CSyntaxError(Exception):
-    """A syntax error, or a construct outside the supported subset, at ``line``."""
-
-    def __init__(self, message: str, line: int | None = None, construct: str | None = None):
-        self.message = message
-        self.line = line
-        self.construct = construct
-        super().__init__(f"line {line}: {message}" if line is not None else message)
-
-
-# --------------------------------------------------------------------------------------------
-# lexer
-
-
-@dataclass(frozen=True)
-class Token:
-    kind: str  # "id", "num", "op", "eof"
-    text: str
-    line: int
-
-
-_OPS = sorted(
-    """<<= >>= ++ -- += -= *= /= %= |= &= ^= == != <= >= && || << >> := <? >? +
-    - * / % < > = ! ( ) [ ] { } , ; : . ? & | ^ ~ '""".split(),
-    key=len,
-    reverse=True,
-)
-_TOKEN_RE = re.compile(
-    r"(?P<ws>[ \t\r\f\v]+)|(?P<nl>\n)|(?P<lc>//[^\n]*)|(?P<bc>/\*.*?\*/)"
-    r"|(?P<num>\d+(?:\.\d*)?(?:[eE][+-]?\d+)?)|(?P<id>[A-Za-z_][A-Za-z0-9_]*)"
-    r"|(?P<str>\"(?:[^\"\\\n]|\\.)*\")"
-    r"|(?P<op>" + "|".join(re.escape(o) for o in _OPS) + ")",
-    re.S,
-)
-
-
-def tokenize(text: str, line0: int = 1, comments: list[tuple[int, str]] | None = None) -> list[Token]:
-    """Split ``text`` into tokens; lines count from ``line0``.
-
-    Comments are skipped; when ``comments`` is a list, ``(line, text)`` of each comment is
-    appended to it (the importer reads tafsm's machine-readable markers from them).
-    """
-    out: list[Token] = []
-    pos, line, n = 0, line0, len(text)
-    while pos < n:
-        m = _TOKEN_RE.match(text, pos)
-        if m is None:
-            if text.startswith("/*", pos):
-                raise CSyntaxError("unterminated comment '/*'", line)
-            raise CSyntaxError(f"unexpected character {text[pos]!r}", line)
-        kind = m.lastgroup
-        s = m.group()
-        if kind == "nl":
-            line += 1
-        elif kind in ("lc", "bc"):
-            if comments is not None:
-                comments.append((line, s))
-            line += s.count("\n")
-        elif kind == "ws":
-            pass
-        elif kind == "num":
-            if not s.isdigit():
-                raise CSyntaxError(f"floating-point literal {s} (doubles are not supported)",
-                                   line, "double")
-            out.append(Token("num", s, line))
-        elif kind == "str":
-            out.append(Token("str", s, line))
-        else:
-            out.append(Token(kind, s, line))  # type: ignore[arg-type]
-        pos = m.end()
-    out.append(Token("eof", "", line))
-    return out
+from ..lexer import CSyntaxError, Token, tokenize  # the one lexer of the language
 
 
 # --------------------------------------------------------------------------------------------

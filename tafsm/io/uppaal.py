@@ -70,6 +70,7 @@ from ..expr import (
     walk,
 )
 from ..expressions.carith import c_arith, c_compare
+from ..lexer import tokenize
 from ..expressions.intervals import iv_arith, iv_neg
 from ..functions import (
     INT_MAX,
@@ -805,17 +806,27 @@ class _Importer:
     def rewrite_query(self, formula: str, auto: dict[str, Template]) -> str:
         """Replace typedef names in quantifier types (``forall (i : id_t)``) by the explicit
         range ``int[lo,hi]``: the query language has no typedefs.  Everything else (``T(1).l``,
-        quantifiers, ``and``/``or``/``imply``) is left to the query parser."""
+        quantifiers, ``and``/``or``/``imply``) is left to the query parser.  The text is
+        scanned with the language's lexer (token columns), never with regular expressions."""
         tds = {n: s.info for n, s in self.glob.syms.items() if s.kind == "typedef"}
-
-        def repl(m: re.Match[str]) -> str:
-            ti = tds.get(m.group(3))
-            if ti is None:
-                return m.group(0)
-            return f"{m.group(1)}int[{ti.lo},{ti.hi}])"
-
-        return re.sub(r"(\b(?:forall|exists|sum)\s*\(\s*[A-Za-z_]\w*\s*:\s*)(?P<t>)([A-Za-z_]\w*)\s*\)",
-                      repl, formula)
+        if not tds:
+            return formula
+        flat = formula.replace("\r", " ").replace("\n", " ")
+        try:
+            toks = tokenize(flat)
+        except C.CSyntaxError:
+            return formula  # the query parser reports it, with the column
+        edits: list[tuple[int, int, str]] = []
+        for k in range(len(toks) - 5):
+            q, lp, _v, colon, ty, rp = toks[k:k + 6]
+            if (q.kind == "id" and q.text in ("forall", "exists", "sum") and lp.text == "("
+                    and _v.kind == "id" and colon.text == ":" and ty.kind == "id"
+                    and ty.text in tds and rp.text == ")"):
+                ti = tds[ty.text]
+                edits.append((ty.col - 1, ty.col - 1 + len(ty.text), f"int[{ti.lo},{ti.hi}]"))
+        for start, end, text in reversed(edits):
+            formula = formula[:start] + text + formula[end:]
+        return formula
 
 
 class _NotConst(Exception):

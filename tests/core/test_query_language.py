@@ -1,0 +1,81 @@
+"""Queries belong to the language: parsed by :mod:`tafsm.query` with the language's lexer,
+validated when a network is built (errors name the requirement), rewritten by the UPPAAL
+importer with tokens, not regular expressions."""
+
+from __future__ import annotations
+
+import pytest
+
+from tafsm.dsl import NetworkBuilder
+from tafsm.errors import ModelError, ValidationError
+from tafsm.io.cparse import CSyntaxError, parse_expression
+from tafsm.io.uppaal import loads_uppaal
+from tafsm.lexer import tokenize
+from tafsm.models import fischer
+from tafsm.query import LeadsTo, QuerySyntaxError, parse_query
+
+
+def _mission(query: str) -> NetworkBuilder:
+    b = NetworkBuilder("m")
+    t = b.template("Phases")
+    t.location("Start", initial=True)
+    t.location("End")
+    t.edge("Start", "End")
+    b.process("Mission", t)
+    b.query("VTXO-R7", query, "holds", "the mission ends")
+    return b
+
+
+def test_catalogue_typos_fail_at_build_time_naming_the_requirement():
+    with pytest.raises(ValidationError) as ei:
+        _mission("E<> Misson.End").build()
+    (p,) = ei.value.problems
+    assert isinstance(p, ModelError)
+    assert "requirement VTXO-R7" in str(p)
+    assert "did you mean 'Mission'?" in str(p)
+    assert "column 5" in str(p)
+    assert "test_query_language.py" in str(p)  # where the query was declared
+
+
+def test_valid_catalogue_builds():
+    net = _mission("E<> Mission.End").build()
+    assert str(parse_query(net.queries[0].formula, net)) == "E<> Mission.End"
+
+
+def test_query_tokens_come_from_the_language_lexer():
+    net = fischer.build(n=2, k=2, catalogue=False)
+    q = parse_query("P1.req --> /* the write */ P1.wait within 2*K", net)
+    assert isinstance(q, LeadsTo) and str(q) == "P1.req --> P1.wait within 2 * K"
+    with pytest.raises(QuerySyntaxError) as ei:
+        parse_query("E<> P1.x > 1.5", net)
+    assert ei.value.column == 12 and "floating-point" in str(ei.value)
+    with pytest.raises(QuerySyntaxError) as ei:
+        parse_query("E<>\nP1.cs $", net)
+    assert ei.value.column == 11
+
+
+def test_lexer_columns_and_error_tree():
+    toks = tokenize("a +\n  bb", col0=1)
+    assert [(t.text, t.line, t.col) for t in toks[:3]] == [("a", 1, 1), ("+", 1, 3), ("bb", 2, 3)]
+    with pytest.raises(CSyntaxError) as ei:
+        parse_expression("x @ 1", line0=4)
+    assert isinstance(ei.value, ModelError)  # the CLI turns it into exit 2
+    assert ei.value.line == 4 and ei.value.column == 3
+    assert str(ei.value) == "line 4: unexpected character '@'"
+
+
+def test_importer_rewrites_typedef_quantifiers_by_tokens():
+    text = """<nta><declaration>typedef int[1,2] id_t; int[0,2] id;</declaration>
+<template><name>P</name><parameter>const id_t pid</parameter>
+<location id="a"><name>A</name></location><location id="b"><name>B</name></location>
+<init ref="a"/><transition><source ref="a"/><target ref="b"/>
+<label kind="assignment">id = pid</label></transition></template>
+<system>system P;</system>
+<queries><query><formula>A[] forall (i : id_t) forall(j:id_t) i != j imply !(P(i).B &amp;&amp; P(j).B)
+</formula><comment>mutex (id_t in a comment is left alone)</comment></query>
+<query><formula>E&lt;&gt; sum (i : id_t) id == 2</formula></query></queries></nta>"""
+    net = loads_uppaal(text)
+    f1, f2 = (q.formula for q in net.queries)
+    assert "forall (i : int[1,2]) forall(j:int[1,2])" in f1
+    assert f2 == "E<> sum (i : int[1,2]) id == 2"
+    assert str(parse_query(f1, net)) == "A[] !(P1.B && P2.B) && !(P2.B && P1.B)"
