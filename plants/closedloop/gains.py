@@ -11,9 +11,14 @@ state (``q0, ω0`` now, ``q_f, ω_f`` the target).
   from the float32 weights); inputs ``q0 (4), ω0 (3), w (3), q_f (4), ω_f (3)``, outputs
   ``E, e, k1, k2, T``.  Gains are used only when the state is in the network's declared
   domain box and the adapter's constraints ``C_dom`` hold (gains in (0.01, 3), T in
-  [7.2, 72] s) -- and, when given, an envelope monitor (``monitor(x) -> (ok, reason)``, the
-  hook for ``verification.nn.monitor``) certifies the input; otherwise the certified
-  fallback (a :class:`FixedGains`) is used and the reason logged.
+  [7.2, 72] s) -- and, when given, an envelope monitor (``monitor(x) -> (ok, reason)``;
+  :func:`certified_monitor` wraps ``verification.nn.monitor`` for a certificate of
+  ``tafsm nn certify``) certifies the input; otherwise the certified fallback (a
+  :class:`FixedGains`) is used and the reason logged in the trace.
+
+The supervisor's transient lasts ``u2`` (a model parameter, fixed for a run); a predicted
+``T`` is recorded with the gains, and whether the slew converged within ``u2`` is judged by
+the alignment envelope.
 
 Examples
 --------
@@ -212,13 +217,19 @@ class PredictorGains:
 
     def __init__(self, path: str, keys: tuple[str, ...] = ("transient",),
                  fallback: GainSource | None = None,
-                 monitor: Callable[[FloatArray], tuple[bool, str | None]] | None = None):
+                 monitor: Callable[[FloatArray], tuple[bool, str | None]] | None = None,
+                 certificate: str | None = None):
         if not os.path.exists(path):
             raise BindingError(f"{path}: no such f_θ weights file")
         self.net = MLP(path)
         self.keys = tuple(keys)
         self.fallback = fallback or FixedGains()
         self.monitor = monitor
+        self.certificate = certificate
+        if certificate is not None:
+            if monitor is not None:
+                raise BindingError("give a monitor or a certificate, not both")
+            self.monitor = certified_monitor(path, certificate, self.fallback)
         self.adapter = SpacecraftAttitudeAdapter(law="lyapunov")
 
     def gains(self, key: str, ctx: GainContext) -> PhaseGains:
@@ -235,10 +246,12 @@ class PredictorGains:
             i = out[0]
             return _fallback(fb, f"input {self.net.input_names[i]} = {x[i]:.6g} outside the "
                                  f"declared domain [{self.net.lo[i]:.6g}, {self.net.hi[i]:.6g}]")
+        why_ok = None
         if self.monitor is not None:
             ok, why = self.monitor(x)
             if not ok:
                 return _fallback(fb, f"monitor: {why}")
+            why_ok = why
         y = self.net(x)
         pred = dict(zip(self.net.output_names, (float(v) for v in y)))
         try:
@@ -250,7 +263,34 @@ class PredictorGains:
         if viol:
             return _fallback(fb, "C_dom: " + "; ".join(viol))
         return PhaseGains("lyapunov", gain_row("lyapunov", (k1, k2)), "f_theta", T=T,
-                          predicted=pred)
+                          predicted=pred, reason=why_ok)
+
+
+def certified_monitor(npz_path: str, certificate_path: str, fallback: GainSource,
+                      T_fallback: float = 48.0) -> Callable[[FloatArray], tuple[bool, str | None]]:
+    """The runtime envelope monitor of ``verification.nn`` as a :class:`PredictorGains` hook.
+
+    The certificate (``tafsm nn certify``) must be for exactly this network; the monitor's
+    certified fallback is the ``transient`` entry of ``fallback`` with ``T = T_fallback``.
+    Its decision (``use the prediction`` or why not) is what the hook returns.
+    """
+    try:
+        from verification.nn.monitor import load_monitor
+        from verification.nn.network import NNError, load_npz
+    except ImportError as exc:  # pragma: no cover - verification ships with tafsm
+        raise BindingError(f"the envelope monitor needs verification.nn ({exc})") from None
+    fb = fallback.gains("transient", GainContext())
+    try:
+        mon = load_monitor(load_npz(npz_path), certificate_path,
+                           {"k1": fb.values[0], "k2": fb.values[1], "T": T_fallback})
+    except NNError as exc:
+        raise BindingError(f"f_θ monitor: {exc}") from None
+
+    def hook(x: FloatArray) -> tuple[bool, str | None]:
+        d = mon.decide(np.asarray(x, dtype=np.float64))
+        return bool(d.use_prediction), str(d.reason)
+
+    return hook
 
 
 def _fallback(fb: PhaseGains, reason: str) -> PhaseGains:

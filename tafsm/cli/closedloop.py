@@ -81,12 +81,14 @@ def _faults(items: list[str] | None) -> list[Any]:
 
 def _gains(a: argparse.Namespace) -> Any:
     if not a.gains:
+        if a.certificate:
+            raise UsageError("--certificate needs --gains F_THETA.npz")
         return None
     from plants.closedloop.errors import BindingError
     from plants.closedloop.gains import PredictorGains
 
     try:
-        return PredictorGains(a.gains)
+        return PredictorGains(a.gains, certificate=a.certificate)
     except BindingError as exc:
         raise UsageError(f"--gains: {exc}") from None
 
@@ -248,6 +250,8 @@ def register(sub: Any) -> None:
                    metavar="LOCATION:VISIT:OFFSET_S:DURATION_S:TX,TY,TZ",
                    help="inject a torque step [N·m] into a visit of a location")
     s.add_argument("--gains", metavar="F_THETA.npz", help="transient gains from f_θ")
+    s.add_argument("--certificate", metavar="CERT.json",
+                   help="use f_θ only inside this certificate's boxes (tafsm nn certify)")
     s.add_argument("--record-dt", type=float, default=1.0, help="sampling of the figures [s]")
     s.add_argument("--no-figures", action="store_true")
     s.set_defaults(fn=cmd_simulate)
