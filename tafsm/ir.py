@@ -362,12 +362,27 @@ class Network:
         }
 
     def canonical(self) -> str:
-        """The canonical JSON text hashed by :meth:`sha256`."""
-        return json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"))
+        """The canonical JSON text hashed by :meth:`sha256`, computed once per network (the
+        network is immutable; ``==`` and ``hash`` reuse it).
+
+        >>> from tafsm.models import fischer
+        >>> net = fischer.build(n=2, k=2)
+        >>> net.canonical() is net.canonical()
+        True
+        """
+        cached = self.__dict__.get("_canonical")
+        if cached is None:
+            cached = json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"))
+            object.__setattr__(self, "_canonical", cached)
+        return cached
 
     def sha256(self) -> str:
-        """Stable content hash that reports cite."""
-        return hashlib.sha256(self.canonical().encode("utf-8")).hexdigest()
+        """Stable content hash that reports cite (computed once, like :meth:`canonical`)."""
+        cached = self.__dict__.get("_sha256")
+        if cached is None:
+            cached = hashlib.sha256(self.canonical().encode("utf-8")).hexdigest()
+            object.__setattr__(self, "_sha256", cached)
+        return cached
 
     # ---- text form ------------------------------------------------------------------------
     def __str__(self) -> str:

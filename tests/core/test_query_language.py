@@ -79,3 +79,20 @@ def test_importer_rewrites_typedef_quantifiers_by_tokens():
     assert "forall (i : int[1,2]) forall(j:int[1,2])" in f1
     assert f2 == "E<> sum (i : int[1,2]) id == 2"
     assert str(parse_query(f1, net)) == "A[] !(P1.B && P2.B) && !(P2.B && P1.B)"
+
+
+def test_network_canonical_form_is_computed_once(monkeypatch):
+    net = fischer.build(n=2, k=2)
+    calls = []
+    real = type(net).to_json
+
+    def counting(self):
+        calls.append(1)
+        return real(self)
+
+    monkeypatch.setattr(type(net), "to_json", counting)
+    fresh = fischer.build(n=2, k=2)
+    for _ in range(5):
+        assert fresh == net and hash(fresh) == hash(net)
+    assert fresh.sha256() == net.sha256()
+    assert len(calls) == 2  # once per network, whatever the number of comparisons
