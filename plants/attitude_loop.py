@@ -55,7 +55,7 @@ from .controllers.attitude import (
     pd_attitude_c,
     smc_attitude_c,
 )
-from .errors import ParameterError, ShapeError
+from .errors import GainError, ParameterError, ShapeError
 from .quaternion import qmul_c
 from .spacecraft import (
     J_NOMINAL,
@@ -65,8 +65,13 @@ from .spacecraft import (
     inertia_components,
 )
 
-__all__ = ["attitude_loop_step", "attitude_loop_run", "simulate_attitude", "AttitudeRun",
-           "REC_COLUMNS"]
+__all__ = [
+    "REC_COLUMNS",
+    "AttitudeRun",
+    "attitude_loop_run",
+    "attitude_loop_step",
+    "simulate_attitude",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -121,7 +126,7 @@ def attitude_loop_step(
     elif law == 0:  # LAW_PD
         t1, t2, t3 = pd_attitude_c(d0, d1, d2, d3, mw1, mw2, mw3, wf1, wf2, wf3, g0, g1)
     else:  # LAW_LYAPUNOV
-        t1, t2, t3 = lyapunov_attitude_c(d0, d1, d2, d3, mw1, mw2, mw3, g0, g1)
+        t1, t2, t3 = lyapunov_attitude_c(d0, d1, d2, d3, mw1, mw2, mw3, wf1, wf2, wf3, g0, g1)
     # --- disturbance torque: bias + bounded white noise, held over the step
     rs, u1, u2 = xorshift_uniform2_c(rs)
     rs, u3, u4 = xorshift_uniform2_c(rs)
@@ -211,14 +216,15 @@ def _needs_angle(k: int, nsteps: int, rec_every: int, tail_start: int) -> bool:
 @kernel
 def attitude_loop_run(
     q: Any, w: Any, rs: Any, law: int, gains: Any, jn: Any, jc: Any, bias: Any, dn: Any,
-    qn: Any, wn: Any, qf: Any, wf: Any, dt: float, rk4: bool, nsteps: int, rec_every: int,
-    rec: Any, tail_start: int, settle_tol: float,
+    qn: Any, wn: Any, qf: Any, wf: Any, dqf: Any, dt: float, rk4: bool, nsteps: int,
+    rec_every: int, rec: Any, tail_start: int, settle_tol: float,
 ) -> Any:
     """Run ``nsteps`` steps for a whole batch (numpy columns) or one trial (scalars).
 
-    Arguments as for :func:`attitude_loop_step`.  Returns ``(q, ω, rng state, metrics)``
-    with ``metrics = (energy, chattering, final error, tail mean, tail max, settling time,
-    norm drift)``.  The numba back end runs the same two kernels
+    Arguments as for :func:`attitude_loop_step`; ``dqf`` (4) is the reference increment
+    per step, ``q_f(t + dt) = q_f(t) ⊗ dqf`` (the identity when ``ω_f = 0``).  Returns
+    ``(q, ω, rng state, metrics, q_f)`` with ``metrics = (energy, chattering, final error,
+    tail mean, tail max, settling time, norm drift)`` and the reference at the end.  The numba back end runs the same two kernels
     (:func:`attitude_loop_step`, :func:`attitude_loop_metrics`) through
     :func:`_numba_driver`, blocked over trials.
     """
@@ -235,6 +241,7 @@ def attitude_loop_run(
         wo = w
         q, w, rs, t = attitude_loop_step(q, w, rs, law, gains, jn, jc, bias, dn, qn, wn,
                                          qf, wf, dt, rk4)
+        qf = qmul_c(qf[0], qf[1], qf[2], qf[3], dqf[0], dqf[1], dqf[2], dqf[3])
         if rec_every > 0 and k % rec_every == 0:
             r = k // rec_every
             for c in range(4):
@@ -251,7 +258,7 @@ def attitude_loop_run(
             esum = esum + ang
             emax = np.maximum(emax, ang)
     ntail = max(nsteps - tail_start + 1, 1)
-    return q, w, rs, (acc[0], acc[1], ang, esum / ntail, emax, acc[2], acc[3])
+    return q, w, rs, (acc[0], acc[1], ang, esum / ntail, emax, acc[2], acc[3]), qf
 
 
 #: numba ``fastmath`` for the compiled kernels.  Off: every operation is then IEEE-exact
@@ -267,7 +274,7 @@ FASTMATH = False
 BLOCK = 16
 
 # Layout of the per-trial parameter block of the numba driver (rows of P).
-_P_G, _P_N, _P_J, _P_B, _P_F, _P_WF, _NP = 0, 7, 13, 25, 28, 32, 35
+_P_G, _P_N, _P_J, _P_B, _P_F, _P_WF, _P_DQ, _NP = 0, 7, 13, 25, 28, 32, 35, 39
 # Layout of the per-trial accumulators (rows of M).
 (_M_E, _M_CHAT, _M_ANG, _M_ESUM, _M_EMAX, _M_TSET, _M_NMAX, _M_TP1, _M_TP2, _M_TP3,
  _M_V2, _M_A0, _NM) = range(13)
@@ -301,6 +308,7 @@ def _numba_driver(law: int, rk4: bool, lanes: int = BLOCK) -> Any:
     metrics = compiled(attitude_loop_metrics, **kopts)
     err_sin2 = compiled(_err_sin2_c, **kopts)
     needs_angle = compiled(_needs_angle, **kopts)
+    qmul = compiled(qmul_c, **kopts)
     LAW, RK4, L = key
     SX, SP, SM = 7 * L, _NP * L, _NM * L  # block strides
 
@@ -328,6 +336,9 @@ def _numba_driver(law: int, rk4: bool, lanes: int = BLOCK) -> Any:
              P[at(p, _P_J + 11)]),
             (P[at(p, _P_B)], P[at(p, _P_B + 1)], P[at(p, _P_B + 2)]), dn, qn, wn, qf,
             (P[at(p, _P_WF)], P[at(p, _P_WF + 1)], P[at(p, _P_WF + 2)]), dt, RK4)
+        qf = qmul(qf[0], qf[1], qf[2], qf[3], P[at(p, _P_DQ)], P[at(p, _P_DQ + 1)],
+                  P[at(p, _P_DQ + 2)], P[at(p, _P_DQ + 3)])
+        P[at(p, _P_F)], P[at(p, _P_F + 1)], P[at(p, _P_F + 2)], P[at(p, _P_F + 3)] = qf
         acc, v2, a0 = metrics(
             q, w, wo, t, (M[at(m, _M_TP1)], M[at(m, _M_TP2)], M[at(m, _M_TP3)]),
             (M[at(m, _M_E)], M[at(m, _M_CHAT)], M[at(m, _M_TSET)], M[at(m, _M_NMAX)]),
@@ -414,6 +425,8 @@ class AttitudeRun:
     qnorm_drift : float, max ``| |q| − 1 |`` over trials and steps (no renormalisation).
     t, rec : recorded times (nrec,) and values (B, nrec, 11) — see :data:`REC_COLUMNS`.
     backend : ``"numba"`` or ``"numpy"``.
+    bias : (B, 3) the per-trial disturbance bias used [N·m].
+    qf_final : (B, 4) the reference attitude at the end (``q_f`` propagated with ``ω_f``).
     """
 
     x_final: FloatArray
@@ -428,6 +441,7 @@ class AttitudeRun:
     rec: FloatArray
     backend: str
     bias: FloatArray
+    qf_final: FloatArray
 
 
 def _per_trial(a: ArrayLike, n: int, B: int, name: str) -> FloatArray:
@@ -455,18 +469,24 @@ def simulate_attitude(
     tail: float = 0.1,
     settle_tol_deg: float = 0.1,
     backend: str = "auto",
+    gains: ArrayLike | None = None,
+    bias: ArrayLike | None = None,
+    streams: ArrayLike | None = None,
 ) -> AttitudeRun:
     """Simulate ``B`` attitude closed loops at once (``B`` = rows of ``q0``).
 
     Parameters
     ----------
     controller : PDAttitude | SMCAttitude | LyapunovAttitude
-        The control law (its gains are shared by all trials).
+        The control law; its gains are used by every trial unless ``gains`` is given.
     q0, w0 : (4,)/(B, 4) and (3,)/(B, 3)
         Initial true attitude (unit, scalar-first) and body rate [rad/s].
     duration, dt : float
         Simulated time and control/integration step [s]; ``duration/dt`` steps.
-    q_f, w_f : target attitude and rate (``ω̇_f = 0``), one or per trial.
+    q_f, w_f : target attitude at ``t = 0`` and its constant body rate [rad/s]
+        (``ω̇_f = 0``), one or per trial.  The reference is propagated exactly,
+        ``q_f(t) = q_f ⊗ exp(½ ω_f t)``; the error, the metrics and the control law all use
+        ``q_f(t)``, so a loop that tracks the rate does not settle off target.
     J : (3, 3) or (B, 3, 3), optional
         *True* inertia per trial (default ``J̄``); see :func:`plants.spacecraft.sample_inertia`.
     disturbance, sensors : bounded disturbance torque and sensor noise (default none).
@@ -480,10 +500,25 @@ def simulate_attitude(
     settle_tol_deg : float
         Error threshold [deg] for the settling time.
     backend : ``"auto"`` (numba if available), ``"numba"`` or ``"numpy"``.
+    gains : (B, n) or (n,), optional
+        Per-trial gains of the controller's law (PD/Lyapunov: 2 columns ``[kp, kd]`` /
+        ``[k1, k2]``; SMC: 3 ``[k, Z, ε]`` or 7 ``[k, Z1..3, ε1..3]``), so that a whole
+        optimiser population is one kernel call.  Gains must be positive and finite
+        (``ε ≥ 0``).
+    bias : (B, 3) or (3,), optional
+        Per-trial disturbance bias [N·m] instead of the draw from ``seed``.
+    streams : (B,) uint64, optional
+        Per-trial noise stream states (non-zero) instead of ``seed_streams(seed, B)``;
+        trials with equal states see equal noise (common random numbers).
 
     Returns
     -------
     AttitudeRun
+
+    Raises
+    ------
+    ParameterError, ShapeError, GainError, QuaternionNormError
+        On bad arguments (naming the argument).
     """
     if backend not in ("auto", "numba", "numpy"):
         raise ParameterError(f"backend must be 'auto', 'numba' or 'numpy'; got {backend!r}")
@@ -514,7 +549,7 @@ def simulate_attitude(
     JC = np.ascontiguousarray(np.broadcast_to(JC, (B, 12)))
     if JC.shape[0] != B:
         raise ShapeError(f"J has {JC.shape[0]} trials; expected {B}")
-    G = np.ascontiguousarray(np.broadcast_to(controller.gains_row(), (B, 7)))
+    G = _gain_rows(law, controller.gains_row(), gains, B)
     jn = controller.j6() if hasattr(controller, "j6") else JC[0, :6]
     N = np.ascontiguousarray(np.broadcast_to(jn, (B, 6)))
     dist = disturbance or AttitudeDisturbance()
@@ -523,7 +558,16 @@ def simulate_attitude(
     qn, wn = sens.values()
     rng = np.random.default_rng(seed)
     BI = rng.uniform(-1.0, 1.0, size=(B, 3)) * bmax
+    if bias is not None:
+        BI = _per_trial(bias, 3, B, "bias")
+        if not np.all(np.isfinite(BI)):
+            raise ParameterError("bias must be finite")
     RS = seed_streams(seed, B)
+    if streams is not None:
+        RS = np.asarray(streams)
+        if RS.dtype != np.uint64 or RS.shape != (B,) or np.any(RS == 0):
+            raise ShapeError(f"streams must be {B} non-zero uint64 states")
+    DQ = _reference_increment(WF, float(dt))
     tail_start = max(int(math.floor(nsteps * (1.0 - tail))), 1)
     settle_tol = math.radians(settle_tol_deg)
     rk4 = method == "rk4"
@@ -536,16 +580,18 @@ def simulate_attitude(
         def padded(A: NDArray[Any]) -> NDArray[Any]:
             return np.concatenate([A, np.repeat(A[-1:], pad, axis=0)]) if pad else A
 
-        P = np.concatenate([G, N, JC, BI, F, WF], axis=1)
+        P = np.concatenate([G, N, JC, BI, F, WF, DQ], axis=1)
         assert P.shape[1] == _NP
         Xb = _blocks(padded(X), L)
         Mb = np.zeros(nblk * _NM * L)
         REC = np.zeros((nblk, L, max(nrec, 1), 11))
+        Pb = _blocks(padded(P), L)
         _numba_driver(law, rk4, L)(
-            Xb, padded(RS).copy(), _blocks(padded(P), L), Mb, REC,
+            Xb, padded(RS).copy(), Pb, Mb, REC,
             tuple(float(v) for v in dnmax), float(qn), float(wn), float(dt), nsteps,
             int(record_every), tail_start, settle_tol)
         XO = _unblock(Xb, 7, L)[:B]
+        QF = _unblock(Pb, _NP, L)[:B, _P_F:_P_F + 4]
         Mt = _unblock(Mb, _NM, L)[:B]
         ntail = max(nsteps - tail_start + 1, 1)
         MO = np.stack([Mt[:, _M_E], Mt[:, _M_CHAT], Mt[:, _M_ANG], Mt[:, _M_ESUM] / ntail,
@@ -554,11 +600,13 @@ def simulate_attitude(
         backend_used = "numba"
     else:
         RECn = np.zeros((max(nrec, 1), 11, B))
-        qe, we, _, mets = attitude_loop_run(
+        qe, we, _, mets, qfe = attitude_loop_run(
             tuple(X[:, :4].T), tuple(X[:, 4:].T), RS.copy(), law, tuple(G.T), tuple(N.T),
             tuple(JC.T), tuple(BI.T), tuple(dnmax), qn, wn, tuple(F.T), tuple(WF.T),
-            float(dt), rk4, nsteps, int(record_every), RECn, tail_start, settle_tol)
+            tuple(DQ.T), float(dt), rk4, nsteps, int(record_every), RECn, tail_start,
+            settle_tol)
         XO = np.stack(qe + we, axis=1)
+        QF = np.stack(qfe, axis=1)
         MO = np.stack(mets, axis=1)
         rec = np.transpose(RECn, (2, 0, 1))[:, :nrec]
         backend_used = "numpy"
@@ -576,6 +624,48 @@ def simulate_attitude(
         rec=rec,
         backend=backend_used,
         bias=BI,
+        qf_final=np.ascontiguousarray(QF),
     )
+
+
+def _reference_increment(WF: FloatArray, dt: float) -> FloatArray:
+    """Per-trial ``exp(½ ω_f dt) = [cos(|ω_f|dt/2), sin(|ω_f|dt/2) ω_f/|ω_f|]`` (B, 4)."""
+    n = np.linalg.norm(WF, axis=1)
+    half = 0.5 * n * dt
+    out = np.zeros((WF.shape[0], 4))
+    out[:, 0] = np.cos(half)
+    nz = n > 0
+    out[nz, 1:] = (np.sin(half[nz]) / n[nz])[:, None] * WF[nz]
+    return out
+
+
+def _gain_rows(law: int, default: FloatArray, gains: ArrayLike | None, B: int) -> FloatArray:
+    """The (B, 7) kernel gain rows: the controller's row, or per-trial ``gains``."""
+    if gains is None:
+        return np.ascontiguousarray(np.broadcast_to(default, (B, 7)))
+    g = np.asarray(gains, dtype=np.float64)
+    if g.ndim == 1:
+        g = g[None, :]
+    if g.ndim != 2 or g.shape[0] not in (1, B):
+        raise ShapeError(f"gains must have shape (n,) or ({B}, n); got {np.shape(gains)}")
+    g = np.broadcast_to(g, (B, g.shape[1]))
+    width = {LAW_PD: (2,), LAW_LYAPUNOV: (2,), LAW_SMC: (3, 7)}[law]
+    if g.shape[1] not in width:
+        raise ShapeError(f"gains have {g.shape[1]} columns; this law takes {width}")
+    out = np.zeros((B, 7))
+    if law == LAW_SMC and g.shape[1] == 3:
+        out[:, 0] = g[:, 0]
+        out[:, 1:4] = g[:, 1:2]
+        out[:, 4:7] = g[:, 2:3]
+    else:
+        out[:, :g.shape[1]] = g
+    npos = 4 if law == LAW_SMC else 2  # k, Z must be > 0; SMC ε ≥ 0
+    bad = ~np.isfinite(out) | (out[:, :npos] <= 0).any(axis=1, keepdims=True)
+    if law == LAW_SMC:
+        bad |= (out[:, 4:] < 0).any(axis=1, keepdims=True)
+    if np.any(bad):
+        i = int(np.nonzero(bad.any(axis=1))[0][0])
+        raise GainError(f"gains of trial {i} are not admissible: {g[i].tolist()}")
+    return np.ascontiguousarray(out)
 
 

@@ -5,9 +5,13 @@ All laws act on the *measured* attitude ``q̃`` and rate ``ω̃`` and a target
 see :mod:`plants.quaternion`) and ``σ = sign(δq0)`` (``+1`` at ``δq0 = +0``)
 selects the shortest rotation.  Torques are in the body frame [N·m].
 
-Lyapunov, transient phase (paper eq. ``tau_in``)::
+Lyapunov, transient phase (paper eq. ``tau_in``, generalised to a rotating target)::
 
-    τ = −k1 σ δq_v − k2 (1 − δq_vᵀδq_v) ω
+    τ = −k1 σ δq_v − k2 (1 − δq_vᵀδq_v) (ω − ω_f)
+
+``ω_f = 0`` gives the paper's law.  For it, the paper's ``V`` is *not* a Lyapunov
+function; ``V₂ = ½ ωᵀJω + 2 k1 (1 − |δq0|)`` is, with ``V̇₂ = −k2 δq0² |ω|²`` (use
+``1 − |δq_v|² = δq0²``) for the torque-free, disturbance-free plant.
 
 Sliding-mode, science phase (paper eqs. ``sliding vectorACS`` and ``slidingModeU``)::
 
@@ -50,19 +54,19 @@ from .._validate import as_batch, check_unit_quaternion, positive, positive_vect
 from ..spacecraft import J_NOMINAL, check_inertia
 
 __all__ = [
+    "LAW_LYAPUNOV",
     "LAW_PD",
     "LAW_SMC",
-    "LAW_LYAPUNOV",
     "N_GAINS",
-    "sat",
-    "sat_c",
-    "att_error_c",
-    "pd_attitude_c",
-    "lyapunov_attitude_c",
-    "smc_attitude_c",
+    "LyapunovAttitude",
     "PDAttitude",
     "SMCAttitude",
-    "LyapunovAttitude",
+    "att_error_c",
+    "lyapunov_attitude_c",
+    "pd_attitude_c",
+    "sat",
+    "sat_c",
+    "smc_attitude_c",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -114,12 +118,17 @@ def pd_attitude_c(
 
 @kernel
 def lyapunov_attitude_c(
-    d0: Any, d1: Any, d2: Any, d3: Any, w1: Any, w2: Any, w3: Any, k1: Any, k2: Any
+    d0: Any, d1: Any, d2: Any, d3: Any, w1: Any, w2: Any, w3: Any,
+    wf1: Any, wf2: Any, wf3: Any, k1: Any, k2: Any,
 ) -> Any:
-    """Lyapunov torque ``−k1 σ δq_v − k2 (1 − |δq_v|²) ω`` on components."""
+    """Lyapunov torque ``−k1 σ δq_v − k2 (1 − |δq_v|²)(ω − ω_f)`` on components.
+
+    With ``ω_f = 0`` this is exactly the paper's law (eq. ``tau_in``).
+    """
     sg = np.copysign(1.0, d0)
     damp = k2 * (1.0 - (d1 * d1 + d2 * d2 + d3 * d3))
-    return (-k1 * sg * d1 - damp * w1, -k1 * sg * d2 - damp * w2, -k1 * sg * d3 - damp * w3)
+    return (-k1 * sg * d1 - damp * (w1 - wf1), -k1 * sg * d2 - damp * (w2 - wf2),
+            -k1 * sg * d3 - damp * (w3 - wf3))
 
 
 @kernel
@@ -159,7 +168,7 @@ def smc_attitude_c(
 
 
 # the kernels above call qmul_c by name; bind it for the pure-Python path
-from ..quaternion import qmul_c  # noqa: E402
+from ..quaternion import qmul_c
 
 
 def _prepare(
@@ -224,10 +233,13 @@ class PDAttitude:
 
 @dataclass(frozen=True)
 class LyapunovAttitude:
-    """Transient-phase Lyapunov law ``τ = −k1 σ δq_v − k2 (1 − δq_vᵀδq_v) ω`` (paper ``tau_in``).
+    """Transient-phase Lyapunov law ``τ = −k1 σ δq_v − k2 (1 − δq_vᵀδq_v)(ω − ω_f)``.
 
-    The target rate does not enter the law (as in the paper); the equilibrium is
-    ``q = ±q_f``, ``ω = 0``.
+    The paper's eq. ``tau_in`` has no target rate; it is the case ``ω_f = 0`` (the
+    default), whose equilibrium is ``q = ±q_f``, ``ω = 0`` and for which
+    ``V₂ = ½ ωᵀJω + 2 k1 (1 − |δq0|)`` decreases (``V̇₂ = −k2 δq0² |ω|²``).  A non-zero
+    ``ω_f`` damps the rate *relative* to the target rate, so the loop follows a slowly
+    rotating reference (``ω̇_f = 0``) with a small lag; there is no feed-forward.
     """
 
     k1: float
@@ -248,10 +260,10 @@ class LyapunovAttitude:
         self, q: ArrayLike, w: ArrayLike, q_f: ArrayLike,
         w_f: ArrayLike = (0.0, 0.0, 0.0), wdot_f: ArrayLike = (0.0, 0.0, 0.0),
     ) -> FloatArray:
-        """Torque [N·m]; ``w_f``/``wdot_f`` are accepted for a uniform interface and ignored."""
-        qb, wb, qf, _, single = _prepare(q, w, q_f, w_f)
+        """Torque [N·m]; ``wdot_f`` is accepted for a uniform interface and ignored."""
+        qb, wb, qf, wf, single = _prepare(q, w, q_f, w_f)
         d = att_error_c(*qb.T, *qf.T)
-        return _finish(lyapunov_attitude_c(*d, *wb.T, self.k1, self.k2), single)
+        return _finish(lyapunov_attitude_c(*d, *wb.T, *wf.T, self.k1, self.k2), single)
 
 
 @dataclass(frozen=True)
