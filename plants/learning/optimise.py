@@ -1,0 +1,215 @@
+r"""Optimisers for the tuning problems: batched simulated annealing, scipy baselines, NSGA-II.
+
+* :func:`batched_sa` — simulated annealing with ``chains`` Metropolis chains per problem and
+  many problems side by side: every iteration proposes one move per chain of every problem
+  and evaluates them all with **one** call of ``evaluate(U)`` (``U`` of shape (S, P, d) in the
+  unit box), i.e. one kernel call.  Gaussian proposals whose width shrinks geometrically
+  from ``step_start`` to ``step_end``, reflected at the box; geometric temperature from the
+  spread of the initial costs down to ``temp_end_ratio`` of it; the best point ever seen is
+  returned.  Each problem's random numbers come from its own generator, so a problem's
+  result does not depend on which other problems share the batch.
+* :func:`scipy_dual_annealing` — ``scipy.optimize.dual_annealing`` on one problem (one
+  candidate per call: the paper's sequential SA).
+* :func:`scipy_de` — ``scipy.optimize.differential_evolution(vectorized=True)`` (one call
+  per generation).
+* :func:`nsga2_front` — pymoo's NSGA-II on a two-objective problem (one call per
+  generation); returns the non-dominated set.
+
+Examples
+--------
+>>> import numpy as np
+>>> def sphere(U):                       # two problems with optima at 0.3 and 0.7
+...     c = np.array([0.3, 0.7])[:, None, None]
+...     return np.sum((U - c) ** 2, axis=2)
+>>> rngs = [np.random.default_rng(i) for i in range(2)]
+>>> res = batched_sa(sphere, dim=2, rngs=rngs, chains=8, iterations=60)
+>>> np.round(res.x, 1).tolist()
+[[0.3, 0.3], [0.7, 0.7]]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "SAResult",
+    "batched_sa",
+    "nsga2_front",
+    "reflect",
+    "scipy_de",
+    "scipy_dual_annealing",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class SAResult:
+    """Result of :func:`batched_sa`.
+
+    Attributes
+    ----------
+    x : (S, d) best point of each problem (unit box).
+    cost : (S,) its cost.
+    n_evals : int, candidates evaluated per problem.
+    history : (iterations + 1, S) best cost after each iteration.
+    """
+
+    x: FloatArray
+    cost: FloatArray
+    n_evals: int
+    history: FloatArray
+
+
+def reflect(U: FloatArray) -> FloatArray:
+    """Fold points back into the unit box (mirror at 0 and 1)."""
+    V = np.mod(U, 2.0)
+    return np.where(V > 1.0, 2.0 - V, V)
+
+
+def batched_sa(
+    evaluate: Callable[[FloatArray], FloatArray],
+    dim: int,
+    rngs: Sequence[np.random.Generator],
+    *,
+    chains: int = 16,
+    iterations: int = 40,
+    step_start: float = 0.3,
+    step_end: float = 0.02,
+    temp_end_ratio: float = 1e-3,
+    x0: FloatArray | None = None,
+) -> SAResult:
+    """Minimise ``S = len(rngs)`` problems at once by simulated annealing.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(U) -> cost`` with ``U`` (S, P, dim) in ``[0, 1]`` and cost (S, P).
+    dim : int
+        Number of decision variables.
+    rngs : sequence of numpy Generators
+        One per problem.
+    chains, iterations : int
+        Chains per problem and annealing iterations (``chains·(iterations+1)`` evaluations).
+    step_start, step_end, temp_end_ratio : float
+        Schedules (see the module docstring).
+    x0 : (S, dim), optional
+        A starting point given to chain 0 of each problem (the others start uniformly).
+
+    Returns
+    -------
+    SAResult
+    """
+    S, P = len(rngs), int(chains)
+    if S == 0:
+        return SAResult(np.zeros((0, dim)), np.zeros(0), 0, np.zeros((iterations + 1, 0)))
+    X = np.stack([r.uniform(size=(P, dim)) for r in rngs])
+    if x0 is not None:
+        X[:, 0] = np.clip(x0, 0.0, 1.0)
+    C = np.asarray(evaluate(X), dtype=float)
+    finite = np.where(np.isfinite(C), C, np.nan)
+    spread = np.nanstd(finite, axis=1)
+    T0 = np.where(np.isfinite(spread) & (spread > 0), spread, 1.0)
+    bi = np.nanargmin(np.where(np.isfinite(C), C, np.inf), axis=1)
+    best_x = X[np.arange(S), bi].copy()
+    best_c = C[np.arange(S), bi].copy()
+    hist = [best_c.copy()]
+    n = max(int(iterations), 1)
+    for it in range(int(iterations)):
+        frac = it / max(n - 1, 1)
+        step = step_start * (step_end / step_start) ** frac
+        temp = T0 * temp_end_ratio ** frac
+        Z = np.stack([r.normal(size=(P, dim)) for r in rngs])
+        R = np.stack([r.uniform(size=P) for r in rngs])
+        Xn = reflect(X + step * Z)
+        Cn = np.asarray(evaluate(Xn), dtype=float)
+        Cn = np.where(np.isfinite(Cn), Cn, np.inf)
+        with np.errstate(over="ignore", invalid="ignore"):
+            acc = (Cn <= C) | (R < np.exp(-(Cn - C) / temp[:, None]))
+        X = np.where(acc[:, :, None], Xn, X)
+        C = np.where(acc, Cn, C)
+        j = np.argmin(C, axis=1)
+        cj = C[np.arange(S), j]
+        better = cj < best_c
+        best_c = np.where(better, cj, best_c)
+        best_x[better] = X[np.arange(S), j][better]
+        hist.append(best_c.copy())
+    return SAResult(best_x, best_c, P * (int(iterations) + 1), np.array(hist))
+
+
+def scipy_dual_annealing(evaluate1: Callable[[FloatArray], float], dim: int, *, seed: int,
+                         maxfun: int) -> tuple[FloatArray, float, int]:
+    """``scipy.optimize.dual_annealing`` on the unit box; returns ``(x, cost, nfev)``."""
+    from scipy.optimize import dual_annealing
+
+    res = dual_annealing(lambda x: float(evaluate1(x)), bounds=[(0.0, 1.0)] * dim,
+                         seed=seed, maxfun=maxfun, no_local_search=False)
+    return np.asarray(res.x), float(res.fun), int(res.nfev)
+
+
+def scipy_de(evaluate_pop: Callable[[FloatArray], FloatArray], dim: int, *, seed: int,
+             popsize: int, maxiter: int) -> tuple[FloatArray, float, int]:
+    """``differential_evolution(vectorized=True)`` on the unit box; ``(x, cost, nfev)``.
+
+    ``evaluate_pop(X)`` takes ``X`` (n, dim) and returns (n,) costs.
+    """
+    from scipy.optimize import differential_evolution
+
+    res = differential_evolution(lambda X: evaluate_pop(np.asarray(X).T), [(0.0, 1.0)] * dim,
+                                 vectorized=True, updating="deferred", seed=seed,
+                                 popsize=popsize, maxiter=maxiter, polish=False, tol=0.0)
+    return np.asarray(res.x), float(res.fun), int(res.nfev)
+
+
+def nsga2_front(evaluate_pop: Callable[[FloatArray], tuple[FloatArray, FloatArray]],
+                lo: FloatArray, hi: FloatArray, *, seed: int, pop_size: int,
+                n_gen: int) -> tuple[FloatArray, FloatArray, int]:
+    """Pareto set of ``min (f1, f2)`` over the box ``[lo, hi]`` by pymoo's NSGA-II.
+
+    Parameters
+    ----------
+    evaluate_pop : callable
+        ``evaluate_pop(X) -> (f1, f2)`` with ``X`` (n, d) and (n,) objectives.
+    lo, hi : (d,) box.
+    seed, pop_size, n_gen : int
+        pymoo's seed, population size and number of generations.
+
+    Returns
+    -------
+    (X, F, n_evals) : non-dominated decisions (m, d), objectives (m, 2) sorted by ``f1``,
+    and the number of evaluations.
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.optimize import minimize
+
+    class _P(Problem):  # type: ignore[misc]
+        def __init__(self) -> None:
+            super().__init__(n_var=len(lo), n_obj=2, xl=np.asarray(lo), xu=np.asarray(hi))
+
+        def _evaluate(self, X: Any, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+            f1, f2 = evaluate_pop(np.asarray(X, dtype=float))
+            out["F"] = np.stack([f1, f2], axis=1)
+
+    res = minimize(_P(), NSGA2(pop_size=pop_size), ("n_gen", n_gen), seed=seed,
+                   verbose=False)
+    X = np.atleast_2d(np.asarray(res.X, dtype=float))
+    F = np.atleast_2d(np.asarray(res.F, dtype=float))
+    o = np.lexsort((F[:, 1], F[:, 0]))
+    return X[o], F[o], int(res.algorithm.evaluator.n_eval)
+
+
+def _pareto_mask(F: FloatArray) -> NDArray[np.bool_]:
+    """Non-dominated rows of ``F`` (n, 2) (minimisation)."""
+    n = F.shape[0]
+    keep = np.ones(n, dtype=bool)
+    for i in range(n):
+        dom = np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1)
+        keep[i] = not np.any(dom)
+    return keep
+
