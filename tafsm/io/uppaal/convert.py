@@ -1,0 +1,466 @@
+"""From the C-like parse tree to the IR: integer expressions, conditions, clock constraints,
+updates and function-language expressions, in one scope."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
+
+from ...expr import (
+    FALSE,
+    TRUE,
+    And,
+    BinOp,
+    BoolExpr,
+    ClockConstraint,
+    ClockRef,
+    Cmp,
+    Expr,
+    Index,
+    IntConst,
+    IntExpr,
+    Neg,
+    Not,
+    Or,
+    Ref,
+    walk,
+)
+from ...functions import (
+    CBool,
+    CInt,
+    CStmt,
+    FAssign,
+    FBin,
+    FCall,
+    FCond,
+    FExpr,
+    FIncDec,
+    FIndex,
+    FLocal,
+    FModel,
+    FNum,
+    FUn,
+    FunctionDef,
+    writes_model,
+)
+from ...ir import (
+    Assign,
+    Effect,
+    Reset,
+)
+from .. import cparse as C
+
+from .scopes import Scope, Sym
+
+if TYPE_CHECKING:
+    from .fbuilder import _FunctionBuilder
+    from .importer import _Importer
+
+
+_CMP_OPS = ("<", "<=", "==", "!=", ">=", ">")
+_COMPOUND_IR = {"+=": "+", "-=": "-", "*=": "*", "/=": "/", "%=": "%"}
+
+
+class _Conv:
+    """Converts label expressions of one template (or the global scope) into IR nodes."""
+
+    def __init__(self, imp: _Importer, scope: Scope, bound: dict[str, int]):
+        self.imp = imp
+        self.scope = scope
+        self.bound = dict(bound)
+
+    def fail(self, msg: str, e: Any) -> Any:
+        self.imp.fail(msg, getattr(e, "line", None))
+
+    def sym(self, name: str, e: Any) -> Sym:
+        if name in self.bound:
+            return Sym("bound", None, None, self.bound[name])
+        s = self.scope.get(name)
+        if s is None:
+            self.fail(f"undeclared name '{name}'", e)
+        return s  # type: ignore[return-value]
+
+    def is_clock(self, e: Any) -> bool:
+        return isinstance(e, C.Name) and e.id not in self.bound and \
+            (s := self.scope.get(e.id)) is not None and s.kind == "clock"
+
+    def mentions_clock(self, e: Any) -> bool:
+        if isinstance(e, C.Name):
+            return self.is_clock(e)
+        if isinstance(e, C.Prime):
+            return True
+        for v in getattr(e, "__dict__", {}).values():
+            if isinstance(v, list):
+                if any(self.mentions_clock(x) for x in v if hasattr(x, "__dict__")):
+                    return True
+            elif hasattr(v, "__dict__") and not isinstance(v, C.TypeSpec) and self.mentions_clock(v):
+                return True
+        return False
+
+    def check_prime(self, e: Any) -> None:
+        if isinstance(e, C.Prime):
+            self.fail("clock rates x' (stopwatches) are not supported by tafsm", e)
+        for v in getattr(e, "__dict__", {}).values():
+            if isinstance(v, list):
+                for x in v:
+                    if hasattr(x, "__dict__"):
+                        self.check_prime(x)
+            elif hasattr(v, "__dict__") and not isinstance(v, C.TypeSpec):
+                self.check_prime(v)
+
+    # ---- integers -----------------------------------------------------------------------
+    def int_expr(self, e: Any) -> IntExpr:
+        if isinstance(e, C.Num):
+            return IntConst(e.value)
+        if isinstance(e, C.BoolLit):
+            return IntConst(int(e.value))
+        if isinstance(e, C.Name):
+            s = self.sym(e.id, e)
+            if s.kind == "bound":
+                return IntConst(s.info)
+            if s.kind == "int":
+                if s.info[2] is not None:
+                    self.fail(f"array '{e.id}' used without an index", e)
+                return Ref(e.id, "int")
+            if s.kind == "const":
+                if not isinstance(s.info, int):
+                    self.fail(f"array '{e.id}' used without an index", e)
+                return Ref(e.id, "const")
+            if s.kind == "param":
+                return Ref(e.id, "param")
+            if s.kind == "arg":
+                return Ref(e.id, "arg")
+            if s.kind == "macro":
+                return s.info[0]
+            if s.kind == "clock":
+                self.fail(f"clock '{e.id}' used as an integer (only 'x ~ c' comparisons and "
+                          "resets are supported)", e)
+            self.fail(f"'{e.id}' ({s.kind}) is not an integer", e)
+        if isinstance(e, C.IndexE) and isinstance(e.base, C.Name):
+            s = self.sym(e.base.id, e)
+            if s.kind == "int" and s.info[2] is not None:
+                return Index(Ref(e.base.id, "int"), self.int_expr(e.index))
+            if s.kind == "const" and isinstance(s.info, tuple):
+                return Index(Ref(e.base.id, "const"), self.int_expr(e.index))
+            if s.kind == "clock":
+                self.fail(f"'{e.base.id}' is a clock, not an array", e)
+            if s.kind in ("int", "const"):
+                self.fail(f"'{e.base.id}' is not an array", e)
+        if isinstance(e, C.Unary) and e.op == "-":
+            return Neg(self.int_expr(e.arg))
+        if isinstance(e, C.Unary) and e.op == "+":
+            return self.int_expr(e.arg)
+        if isinstance(e, C.Binary) and e.op in ("+", "-", "*", "/", "%"):
+            return BinOp(e.op, self.int_expr(e.left), self.int_expr(e.right))
+        if isinstance(e, C.Quant) and e.kind == "sum":
+            vals = self.quant_range(e)
+            out: IntExpr | None = None
+            for v in vals:
+                b = _Conv(self.imp, self.scope, {**self.bound, e.var: v}).int_expr(e.body)
+                out = b if out is None else BinOp("+", out, b)
+            return out if out is not None else IntConst(0)
+        if isinstance(e, (C.Member, C.Deadlock)):
+            self.fail(f"'{self.imp._text(e)}' is only allowed in queries", e)
+        if self.mentions_clock(e):
+            self.fail(f"clock in '{self.imp._text(e)}' (only 'x ~ c' comparisons and resets "
+                      "are supported)", e)
+        return CInt(self.fexpr(e))
+
+    def quant_range(self, e: C.Quant) -> range:
+        ti = self.imp.type_info(e.type, self.scope)
+        if ti.kind not in ("int", "bool") or not ti.bounded:
+            self.fail(f"{e.kind} over '{C.print_type(e.type)}', which is not a bounded range", e)
+        if ti.hi - ti.lo + 1 > 4096:
+            self.fail(f"{e.kind} over {ti.hi - ti.lo + 1} values (at most 4096 are expanded)", e)
+        return range(ti.lo, ti.hi + 1)
+
+    # ---- conditions ---------------------------------------------------------------------
+    def bool_expr(self, e: Any) -> BoolExpr:
+        if isinstance(e, C.BoolLit):
+            return TRUE if e.value else FALSE
+        if isinstance(e, C.Binary) and e.op == "&&":
+            return And(self.bool_expr(e.left), self.bool_expr(e.right))
+        if isinstance(e, C.Binary) and e.op == "||":
+            return Or(self.bool_expr(e.left), self.bool_expr(e.right))
+        if isinstance(e, C.Binary) and e.op == "imply":
+            return Or(Not(self.bool_expr(e.left)), self.bool_expr(e.right))
+        if isinstance(e, C.Unary) and e.op == "!":
+            return Not(self.bool_expr(e.arg))
+        if isinstance(e, C.Binary) and e.op in _CMP_OPS:
+            if self.mentions_clock(e.left) or self.mentions_clock(e.right):
+                return self.clock_cmp(e)
+            return Cmp(e.op, self.int_expr(e.left), self.int_expr(e.right))
+        if isinstance(e, C.Quant) and e.kind in ("forall", "exists"):
+            parts = [_Conv(self.imp, self.scope, {**self.bound, e.var: v}).bool_expr(e.body)
+                     for v in self.quant_range(e)]
+            if e.kind == "forall":
+                return And(*parts) if parts else TRUE
+            return Or(*parts) if parts else FALSE
+        if isinstance(e, (C.Deadlock, C.Member)):
+            self.fail(f"'{self.imp._text(e)}' is only allowed in queries", e)
+        if isinstance(e, (C.Name, C.IndexE, C.Num)) or (isinstance(e, C.Binary) and
+                                                        e.op in ("+", "-", "*", "/", "%")):
+            return Cmp("!=", self.int_expr(e), IntConst(0))
+        if self.mentions_clock(e):
+            self.fail(f"clock in '{self.imp._text(e)}' (not a simple clock constraint)", e)
+        return CBool(self.fexpr(e))
+
+    def clock_term(self, e: Any) -> tuple[str, str | None] | None:
+        if self.is_clock(e):
+            return (e.id, None)
+        if isinstance(e, C.Binary) and e.op == "-" and self.is_clock(e.left) and self.is_clock(e.right):
+            return (e.left.id, e.right.id)
+        return None
+
+    def clock_cmp(self, e: C.Binary) -> BoolExpr:
+        op = e.op
+        lt, rt = self.clock_term(e.left), self.clock_term(e.right)
+        if lt is not None and rt is not None:
+            if lt[1] is None and rt[1] is None:  # x op y  ->  x - y op 0
+                return self._cc(lt[0], rt[0], op, IntConst(0), e)
+            self.fail(f"clock constraint '{self.imp._text(e)}' is not of the form 'x - y ~ c'", e)
+        if lt is None and rt is not None:
+            flip = {"<": ">", "<=": ">=", "==": "==", "!=": "!=", ">=": "<=", ">": "<"}
+            lt, op, bound_e = rt, flip[op], e.left
+        elif lt is not None:
+            bound_e = e.right
+        else:
+            self.fail(f"clock constraint '{self.imp._text(e)}' is not of the form 'x ~ c' or "
+                      "'x - y ~ c'", e)
+        if op == "!=":
+            self.fail(f"'{self.imp._text(e)}': a clock disequality is a disjunction, which "
+                      "guards and invariants cannot hold", e)
+        if self.mentions_clock(bound_e):
+            self.fail(f"clock constraint '{self.imp._text(e)}' is not of the form 'x ~ c'", e)
+        b = self.int_expr(bound_e)
+        if any(isinstance(n, (CInt, CBool)) for n in walk(b)) or _has_ext(b):
+            self.fail(f"the bound of clock constraint '{self.imp._text(e)}' uses a function or an "
+                      "operator outside + - * / % (not supported in clock bounds)", e)
+        return self._cc(lt[0], lt[1], op, b, e)
+
+    def _cc(self, x: str, y: str | None, op: str, b: IntExpr, e: Any) -> ClockConstraint:
+        return ClockConstraint(ClockRef(x), ClockRef(y) if y else None, op, b)
+
+    # ---- the function language (at model scope, or inside a function) -------------------
+    def fexpr(self, e: Any, fb: _FunctionBuilder | None = None) -> FExpr:
+        line = getattr(e, "line", None)
+        if isinstance(e, C.Num):
+            return FNum(e.value)
+        if isinstance(e, C.BoolLit):
+            return FNum(int(e.value))
+        if isinstance(e, C.Name):
+            if e.id in self.bound:
+                return FNum(self.bound[e.id])
+            if fb is not None:
+                loc = fb.lookup(e.id)
+                if loc is not None:
+                    return loc
+            s = self.sym(e.id, e)
+            if s.kind == "bound":
+                return FNum(s.info)
+            if s.kind == "int":
+                return FModel(e.id, "var")
+            if s.kind in ("const", "param", "arg"):
+                return FModel(e.id, "value")
+            if s.kind == "macro":
+                return s.info[1]
+            if s.kind == "clock":
+                who = f"function {fb.d.name}" if fb is not None else "expression"
+                self.fail(f"{who} reads clock '{e.id}' (functions run on the discrete state and "
+                          "may not touch clocks)", e)
+            self.fail(f"'{e.id}' ({s.kind}) is not a value", e)
+        if isinstance(e, C.IndexE):
+            if not isinstance(e.base, C.Name):
+                self.fail(f"'{self.imp._text(e)}': only a named array can be indexed "
+                          "(multi-dimensional arrays are not supported)", e)
+            base = self.fexpr(e.base, fb) if (fb is not None and fb.lookup(e.base.id) is not None) \
+                else None
+            if base is None:
+                s = self.sym(e.base.id, e)
+                if s.kind == "int" and s.info[2] is not None:
+                    base = FModel(e.base.id, "var")
+                elif s.kind == "const" and isinstance(s.info, tuple):
+                    base = FModel(e.base.id, "value")
+                elif s.kind == "clock":
+                    self.fail(f"'{e.base.id}' is a clock", e)
+                else:
+                    self.fail(f"'{e.base.id}' is not an array", e)
+            elif not (isinstance(base, FLocal) and base.type.size is not None):
+                self.fail(f"'{e.base.id}' is not an array", e)
+            return FIndex(base, self.fexpr(e.index, fb))  # type: ignore[arg-type]
+        if isinstance(e, C.Unary):
+            return FUn(e.op, self.fexpr(e.arg, fb))
+        if isinstance(e, C.Binary):
+            if e.op == "imply":
+                return FBin("||", FUn("!", self.fexpr(e.left, fb)), self.fexpr(e.right, fb))
+            return FBin(e.op, self.fexpr(e.left, fb), self.fexpr(e.right, fb))
+        if isinstance(e, C.Ternary):
+            return FCond(self.fexpr(e.cond, fb), self.fexpr(e.then, fb), self.fexpr(e.other, fb))
+        if isinstance(e, (C.AssignE, C.IncDec)):
+            tgt = e.target
+            self.check_lvalue(tgt, fb)
+            t = self.fexpr(tgt, fb)
+            if isinstance(e, C.IncDec):
+                return FIncDec(e.op, e.prefix, t)
+            return FAssign(e.op, t, self.fexpr(e.value, fb))
+        if isinstance(e, C.CallE):
+            if not isinstance(e.func, C.Name):
+                self.fail(f"'{self.imp._text(e)}' is not a function call", e)
+            name = e.func.id
+            if fb is not None and name == fb.d.name:
+                self.fail(f"recursive call of function {name} is not supported (functions must "
+                          "terminate)", e)
+            s = self.scope.get(name)
+            if s is None or s.kind != "func":
+                if s is None and name in _BUILTINS:
+                    self.fail(f"built-in function {name}() is not supported by tafsm", e)
+                self.fail(f"'{name}' is not a function" if s else f"undeclared function '{name}'",
+                          e)
+            fn: FunctionDef = s.decl
+            if len(e.args) != len(fn.params):
+                self.fail(f"{name}() takes {len(fn.params)} argument(s), {len(e.args)} given", e)
+            args = []
+            for p, a in zip(fn.params, e.args):
+                if p.type.size is not None:
+                    fa = self.fexpr(a, fb) if not isinstance(a, C.Name) else self.array_arg(a, fb)
+                    args.append(fa)
+                    continue
+                if p.ref:
+                    self.check_lvalue(a, fb)
+                args.append(self.fexpr(a, fb))
+            return FCall(fn, args)
+        if isinstance(e, C.Quant):
+            vals = self.quant_range(e)
+            parts = [_Conv(self.imp, self.scope, {**self.bound, e.var: v}).fexpr(e.body, fb)
+                     for v in vals]
+            op = {"forall": "&&", "exists": "||", "sum": "+"}[e.kind]
+            if not parts:
+                return FNum(1 if e.kind == "forall" else 0)
+            out = parts[0]
+            for p in parts[1:]:
+                out = FBin(op, out, p)
+            return out
+        if isinstance(e, C.Prime):
+            self.fail("clock rates x' (stopwatches) are not supported by tafsm", e)
+        if isinstance(e, (C.Member, C.Deadlock)):
+            self.fail(f"'{self.imp._text(e)}' is only allowed in queries", e)
+        self.fail(f"unsupported expression '{self.imp._text(e)}'", e)
+        raise AssertionError(line)
+
+    def array_arg(self, a: C.Name, fb: _FunctionBuilder | None) -> FExpr:
+        if fb is not None:
+            loc = fb.lookup(a.id)
+            if loc is not None:
+                return loc
+        s = self.sym(a.id, a)
+        if s.kind == "int" and s.info[2] is not None:
+            return FModel(a.id, "var")
+        if s.kind == "const" and isinstance(s.info, tuple):
+            return FModel(a.id, "value")
+        self.fail(f"'{a.id}' is not an array", a)
+        raise AssertionError
+
+    def check_lvalue(self, t: Any, fb: _FunctionBuilder | None) -> None:
+        root = t
+        while isinstance(root, C.IndexE):
+            root = root.base
+        if not isinstance(root, C.Name):
+            self.fail(f"'{self.imp._text(t)}' cannot be assigned", t)
+        if fb is not None and fb.lookup(root.id) is not None:
+            loc = fb.lookup(root.id)
+            if fb.is_const(root.id):
+                self.fail(f"assignment to constant '{root.id}'", t)
+            if isinstance(loc, FNum):
+                self.fail(f"assignment to '{root.id}'", t)
+            return
+        s = self.sym(root.id, t)
+        if s.kind == "int":
+            return
+        if s.kind == "clock":
+            if fb is not None:
+                self.fail(f"function {fb.d.name} assigns clock {root.id} (functions run on the "
+                          "discrete state and may not touch clocks)", t)
+            self.fail(f"clock '{root.id}' assigned inside an expression", t)
+        what = {"const": "constant", "param": "parameter", "arg": "template parameter",
+                "macro": "constant", "bound": "select/quantifier variable"}.get(s.kind, s.kind)
+        self.fail(f"assignment to {what} '{root.id}'", t)
+
+    # ---- updates ------------------------------------------------------------------------
+    def update(self, e: Any) -> Assign | Reset | Effect:
+        self.check_prime(e)
+        if isinstance(e, C.AssignE) and self.is_clock(e.target):
+            if e.op != "=":
+                self.fail(f"'{self.imp._text(e)}': a clock can only be reset ('x = c')", e)
+            if self.mentions_clock(e.value):
+                self.fail(f"'{self.imp._text(e)}': a clock can only be reset to an integer "
+                          "(clock copies are not supported)", e)
+            v = self.int_expr(e.value)
+            if _has_ext(v):
+                self.fail(f"'{self.imp._text(e)}': a clock reset value must be a simple "
+                          "integer expression", e)
+            return Reset(e.target.id, v)
+        if self.mentions_clock(e):
+            self.fail(f"clock in update '{self.imp._text(e)}' (clocks can only be reset "
+                      "with 'x = c')", e)
+        simple = self._simple_target(e.target) if isinstance(e, (C.AssignE, C.IncDec)) else None
+        if simple is not None:
+            tgt = simple
+            if isinstance(e, C.IncDec):
+                val: IntExpr = BinOp("+" if e.op == "++" else "-", tgt, IntConst(1))
+            elif e.op == "=":
+                val = self.int_expr(e.value)
+            elif e.op in _COMPOUND_IR:
+                val = BinOp(_COMPOUND_IR[e.op], tgt, self.int_expr(e.value))
+            else:
+                val = CInt(FBin(e.op[:-1], self.fexpr(e.target), self.fexpr(e.value)))
+            if not _impure(val):
+                return Assign(tgt, val)
+        fx = self.fexpr(e)
+        return Effect(CStmt(fx))
+
+    def _simple_target(self, t: Any) -> Ref | Index | None:
+        if isinstance(t, C.Name):
+            if t.id in self.bound:
+                return None
+            s = self.scope.get(t.id)
+            if s is not None and s.kind == "int" and s.info[2] is None:
+                return Ref(t.id, "int")
+            if s is not None and s.kind != "int":
+                self.check_lvalue(t, None)
+            return None
+        if isinstance(t, C.IndexE) and isinstance(t.base, C.Name):
+            s = self.scope.get(t.base.id)
+            if s is not None and s.kind == "int" and s.info[2] is not None:
+                idx = self.int_expr(t.index)
+                if _impure(idx):
+                    return None
+                return Index(Ref(t.base.id, "int"), idx)
+        return None
+
+
+_BUILTINS = {"abs", "fabs", "fmod", "fma", "fmax", "fmin", "fdim", "exp", "exp2", "expm1", "ln",
+             "log", "log10", "log2", "log1p", "pow", "sqrt", "cbrt", "hypot", "sin", "cos", "tan",
+             "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh",
+             "erf", "erfc", "tgamma", "lgamma", "ceil", "floor", "trunc", "round", "fint",
+             "ldexp", "ilogb", "logb", "nextafter", "copysign", "signbit", "random",
+             "random_normal", "random_poisson", "random_arcsine", "random_beta", "random_gamma",
+             "random_tri", "random_weibull", "fpclassify", "isfinite", "isinf", "isnan",
+             "isnormal", "sgn", "min", "max"}
+
+
+def _has_ext(e: Expr) -> bool:
+    return any(isinstance(n, (CInt, CBool)) for n in _walk_all(e))
+
+
+def _walk_all(e: Expr) -> Iterable[Expr]:
+    yield from walk(e)
+
+
+def _impure(e: Expr) -> bool:
+    return any(isinstance(n, (CInt, CBool)) and writes_model(n.expr) for n in _walk_all(e))
+
+
+# --------------------------------------------------------------------------------------------
+# functions
+
+

@@ -1,0 +1,575 @@
+"""The importer: global declarations, constant evaluation, markers, the system definition and
+the query list, composing the other stages into a :class:`tafsm.ir.Network`."""
+
+from __future__ import annotations
+
+import json
+from itertools import product
+from typing import Any
+
+from ...errors import ModelError, SemanticsError, SourceRef, ValidationError
+from ...expressions.carith import c_arith, c_compare
+from ...lexer import tokenize
+from ...functions import (
+    INT_MAX,
+    INT_MIN,
+    FunctionDef,
+)
+from ...ir import (
+    ChannelDecl,
+    ClockDecl,
+    ConstDecl,
+    IntDecl,
+    Network,
+    ParamDecl,
+    Process,
+    Query,
+    Template,
+)
+from .. import cparse as C
+
+from .convert import _Conv
+from .fbuilder import _FunctionBuilder
+from .markers import (
+    MARKER,
+    _MARKER_RE,
+    _comment_expected,
+    _comment_id,
+    _doc_before,
+    _doc_of,
+    _only_comment,
+    _query_description,
+)
+from .scopes import Scope, Sym, TypeInfo, _NotConst, _Sink, _auto_name, _stem
+from .templates import _TemplateBuilder
+from .xml import XNode
+
+
+class _Importer:
+    def __init__(self, root: XNode, filename: str):
+        self.root = root
+        self.file = filename
+        self.glob = Scope(None, None)
+        self.markers: list[dict[str, Any]] = []
+        self.clocks: list[ClockDecl] = []
+        self.ints: list[IntDecl] = []
+        self.consts: list[ConstDecl] = []
+        self.params: list[ParamDecl] = []
+        self.channels: list[ChannelDecl] = []
+        self.functions: list[FunctionDef] = []
+        self.where = "global declarations"
+
+    # ---- errors -------------------------------------------------------------------------
+    def origin(self, line: int | None) -> SourceRef:
+        return SourceRef(self.file, line)
+
+    def fail(self, msg: str, line: int | None = None, where: str | None = None) -> Any:
+        raise ModelError(msg, where or self.where, self.origin(line))
+
+    def syntax(self, exc: C.CSyntaxError, where: str | None = None) -> Any:
+        raise ModelError(exc.message, where or self.where, self.origin(exc.line)) from None
+
+    # ---- markers ------------------------------------------------------------------------
+    def read_markers(self, comments: list[tuple[int, str]]) -> list[dict[str, Any]]:
+        out = []
+        for line, text in comments:
+            for m in _MARKER_RE.finditer(text):
+                try:
+                    d = json.loads(m.group(1))
+                except ValueError:
+                    self.fail(f"unreadable {MARKER} marker {m.group(1)!r}", line)
+                if isinstance(d, dict):
+                    d["_line"] = line
+                    out.append(d)
+        return out
+
+    # ---- constant evaluation ------------------------------------------------------------
+    def const_eval(self, e: Any, scope: Scope, env: dict[str, int] | None = None) -> int:
+        """Evaluate a parse tree that must be constant (array sizes, ranges, initialisers)."""
+        env = env or {}
+        line = getattr(e, "line", None)
+        if isinstance(e, C.Num):
+            return e.value
+        if isinstance(e, C.BoolLit):
+            return int(e.value)
+        if isinstance(e, C.Name):
+            if e.id in env:
+                return env[e.id]
+            s = scope.get(e.id)
+            if s is None:
+                self.fail(f"undeclared name '{e.id}'", line)
+            if s.kind == "const" and isinstance(s.info, int):
+                return s.info
+            if s.kind == "bound":
+                return s.info
+            if s.kind == "param":
+                return s.info
+            if s.kind in ("arg", "macro"):
+                raise _NotConst(e.id)
+            self.fail(f"'{e.id}' ({s.kind}) is not a constant", line)
+        if isinstance(e, C.IndexE) and isinstance(e.base, C.Name):
+            s = scope.get(e.base.id)
+            if s is not None and s.kind == "const" and isinstance(s.info, tuple):
+                i = self.const_eval(e.index, scope, env)
+                if not 0 <= i < len(s.info):
+                    self.fail(f"index {i} out of bounds for {e.base.id}[{len(s.info)}]", line)
+                return s.info[i]
+            self.fail(f"'{C.print_expr(e)}' is not a constant", line)
+        if isinstance(e, C.Unary):
+            v = self.const_eval(e.arg, scope, env)
+            return {"-": -v, "+": v, "!": int(not v), "~": ~v}[e.op]
+        if isinstance(e, C.Binary):
+            a = self.const_eval(e.left, scope, env)
+            if e.op == "&&":
+                return int(bool(a) and bool(self.const_eval(e.right, scope, env)))
+            if e.op == "||":
+                return int(bool(a) or bool(self.const_eval(e.right, scope, env)))
+            b = self.const_eval(e.right, scope, env)
+            if e.op == "imply":
+                return int((not a) or bool(b))
+            if e.op in ("<", "<=", "==", "!=", ">=", ">"):
+                return int(c_compare(e.op, a, b))
+            try:
+                return c_arith(e.op, a, b)
+            except (SemanticsError, ValueError) as exc:  # division by zero, negative shift
+                self.fail(f"{exc} in constant '{C.print_expr(e)}'", line)
+        if isinstance(e, C.Ternary):
+            c = self.const_eval(e.cond, scope, env)
+            return self.const_eval(e.then if c else e.other, scope, env)
+        self.fail(f"'{self._text(e)}' is not a constant expression", line)
+        raise AssertionError
+
+    @staticmethod
+    def _text(e: Any) -> str:
+        try:
+            return C.print_expr(e)
+        except TypeError:
+            return type(e).__name__
+
+    # ---- types --------------------------------------------------------------------------
+    def type_info(self, t: C.TypeSpec, scope: Scope) -> TypeInfo:
+        if "meta" in t.prefixes:
+            self.fail("meta variables are not supported by tafsm", t.line)
+        if t.base in ("int", "bool", "clock", "chan", "void"):
+            if t.base == "int":
+                if t.range is not None:
+                    try:
+                        lo = self.const_eval(t.range[0], scope)
+                        hi = self.const_eval(t.range[1], scope)
+                    except _NotConst as nc:
+                        self.fail(f"a range bound depends on template parameter '{nc.name}' "
+                                  "(not supported: ranges must be constant)", t.line)
+                    return TypeInfo("int", lo, hi, t.prefixes, True)
+                return TypeInfo("int", INT_MIN, INT_MAX, t.prefixes, False)
+            if t.base == "bool":
+                return TypeInfo("bool", 0, 1, t.prefixes, True)
+            return TypeInfo(t.base, 0, 0, t.prefixes, False)
+        s = scope.get(t.base)
+        if s is None or s.kind != "typedef":
+            self.fail(f"unknown type '{t.base}'", t.line)
+        base: TypeInfo = s.info
+        return TypeInfo(base.kind, base.lo, base.hi, tuple(dict.fromkeys(t.prefixes + base.prefixes)),
+                        base.bounded)
+
+    def dim_size(self, d: Any, scope: Scope, line: int | None) -> int:
+        if isinstance(d, C.TypeSpec):
+            ti = self.type_info(d, scope)
+            if ti.kind not in ("int", "bool") or not ti.bounded:
+                self.fail(f"array dimension '{C.print_type(d)}' is not a bounded integer type", line)
+            if ti.lo != 0:
+                self.fail(f"array indexed by '{C.print_type(d)}', a range not starting at 0 "
+                          "(not supported)", line)
+            return ti.hi - ti.lo + 1
+        try:
+            n = self.const_eval(d, scope)
+        except _NotConst as nc:
+            self.fail(f"array size depends on template parameter '{nc.name}' (not supported)", line)
+        if n <= 0:
+            self.fail(f"array size {n} must be positive", line)
+        return n
+
+    # ---- declarations -------------------------------------------------------------------
+    def declarations(self, text: str, line0: int, scope: Scope, sink: _Sink,
+                     system: bool = False) -> list[Any]:
+        comments: list[tuple[int, str]] = []
+        try:
+            if system:
+                decls, _ = C.parse_system(text, line0, scope.typedefs(), comments)
+            else:
+                decls, _ = C.parse_declarations(text, line0, scope.typedefs(), comments)
+        except C.CSyntaxError as exc:
+            self.syntax(exc)
+        markers = self.read_markers(comments)
+        sink.markers.extend(markers)
+        sink.comments.extend(comments)
+        by_line: dict[int, list[str]] = {}
+        for ln, c in comments:
+            by_line.setdefault(ln, []).append(c)
+        rest = []
+        for d in decls:
+            if isinstance(d, C.TypedefDecl):
+                self.typedef(d, scope)
+            elif isinstance(d, C.VarDecl):
+                self.var(d, scope, sink, _doc_before(by_line, d.line))
+            elif isinstance(d, C.FuncDecl):
+                fn = self.function(d, scope)
+                scope.add(d.name, Sym("func", fn, d.line), self._adder(d.line))
+                sink.functions.append(fn)
+            else:
+                rest.append(d)
+        return rest
+
+    def _adder(self, line: int | None) -> Any:
+        return lambda msg, _l=None: self.fail(msg, line)
+
+    def typedef(self, d: C.TypedefDecl, scope: Scope) -> None:
+        if d.dims:
+            self.fail(f"array typedef '{d.name}' is not supported", d.line)
+        ti = self.type_info(d.type, scope)
+        if ti.kind not in ("int", "bool"):
+            self.fail(f"typedef '{d.name}' of {ti.kind} is not supported (only int/bool ranges)",
+                      d.line)
+        scope.add(d.name, Sym("typedef", None, d.line, ti), self._adder(d.line))
+
+    def var(self, d: C.VarDecl, scope: Scope, sink: _Sink, doc: str = "") -> None:
+        ti = self.type_info(d.type, scope)
+        line = d.line
+        add = self._adder(line)
+        if ti.kind == "void":
+            self.fail(f"variable '{d.name}' of type void", line)
+        if ti.kind == "clock":
+            if d.dims:
+                self.fail(f"clock array '{d.name}' is not supported (declare the clocks one by one)",
+                          line)
+            if d.init is not None:
+                self.fail(f"clock '{d.name}' with an initialiser is not supported", line)
+            if ti.const:
+                self.fail(f"const clock '{d.name}'", line)
+            c = ClockDecl(d.name, doc, self.origin(line))
+            sink.clocks.append(c)
+            scope.add(d.name, Sym("clock", c, line), add)
+            return
+        if ti.kind == "chan":
+            if len(d.dims) > 1:
+                self.fail(f"multi-dimensional channel array '{d.name}' is not supported", line)
+            if d.init is not None:
+                self.fail(f"channel '{d.name}' with an initialiser", line)
+            size = self.dim_size(d.dims[0], scope, line) if d.dims else None
+            ch = ChannelDecl(d.name, "broadcast" in ti.prefixes, "urgent" in ti.prefixes, False,
+                             size, doc, self.origin(line))
+            sink.channels.append(ch)
+            scope.add(d.name, Sym("chan", ch, line), add)
+            return
+        if "urgent" in ti.prefixes or "broadcast" in ti.prefixes:
+            self.fail(f"'urgent'/'broadcast' on '{d.name}', which is not a channel", line)
+        if len(d.dims) > 1:
+            self.fail(f"multi-dimensional array '{d.name}' is not supported", line)
+        size = self.dim_size(d.dims[0], scope, line) if d.dims else None
+        if ti.const:
+            if d.init is None:
+                self.fail(f"constant '{d.name}' has no value", line)
+            try:
+                if size is None:
+                    if isinstance(d.init, list):
+                        self.fail(f"constant '{d.name}' is not an array", line)
+                    v: Any = self.const_eval(d.init, scope)
+                    if ti.kind == "bool":
+                        v = int(bool(v))
+                    cells = (v,)
+                else:
+                    if not isinstance(d.init, list) or len(d.init) != size:
+                        self.fail(f"constant array '{d.name}[{size}]' needs {size} values", line)
+                    v = tuple(self.const_eval(x, scope) for x in d.init)
+                    if ti.kind == "bool":
+                        v = tuple(int(bool(x)) for x in v)
+                    cells = v
+            except _NotConst:
+                if size is not None or scope.template is None:
+                    self.fail(f"constant '{d.name}' depends on a template parameter "
+                              "(supported for scalar template constants only)", line)
+                self.macro(d, ti, scope)
+                return
+            if ti.bounded:
+                for x in cells:
+                    if not ti.lo <= x <= ti.hi:
+                        self.fail(f"value {x} of constant '{d.name}' outside its type's range "
+                                  f"[{ti.lo}, {ti.hi}]", line)
+            k = ConstDecl(d.name, v, doc, self.origin(line))
+            sink.consts.append(k)
+            scope.add(d.name, Sym("const", k, line, v), add)
+            return
+        # a bounded integer variable
+        init: Any
+        try:
+            if d.init is None:
+                init = 0
+                if not ti.lo <= 0 <= ti.hi:
+                    self.fail(f"'{d.name}' has no initialiser and 0 is outside its range "
+                              f"[{ti.lo}, {ti.hi}]: give an initial value", line)
+            elif size is None:
+                if isinstance(d.init, list):
+                    self.fail(f"'{d.name}' is not an array", line)
+                init = self.const_eval(d.init, scope)
+                if ti.kind == "bool":
+                    init = int(bool(init))
+            else:
+                if not isinstance(d.init, list) or len(d.init) != size:
+                    self.fail(f"array '{d.name}[{size}]' needs {size} initial values", line)
+                cells = tuple(self.const_eval(x, scope) for x in d.init)
+                if ti.kind == "bool":
+                    cells = tuple(int(bool(x)) for x in cells)
+                init = cells[0] if len(set(cells)) == 1 else cells
+        except _NotConst as nc:
+            self.fail(f"the initial value of '{d.name}' depends on template parameter "
+                      f"'{nc.name}' (not supported: initial values must be constant)", line)
+        sink.pending_ints.append((d.name, ti, init, size, line, doc))
+        scope.add(d.name, Sym("int", None, line, (ti.lo, ti.hi, size, ti.kind == "bool")), add)
+
+    def macro(self, d: C.VarDecl, ti: TypeInfo, scope: Scope) -> None:
+        conv = _Conv(self, scope, {})
+        ir = conv.int_expr(d.init)
+        fx = conv.fexpr(d.init)
+        scope.add(d.name, Sym("macro", None, d.line, (ir, fx)), self._adder(d.line))
+
+    # ---- functions ----------------------------------------------------------------------
+    def function(self, d: C.FuncDecl, scope: Scope) -> FunctionDef:
+        return _FunctionBuilder(self, scope, d).build()
+
+    # ---- the whole document -------------------------------------------------------------
+    def run(self) -> Network:
+        root = self.root
+        if root.tag != "nta":
+            self.fail(f"root element is <{root.tag}>, not <nta> (not an UPPAAL model)", root.line,
+                      "XML")
+        for c in root.children:
+            if c.tag not in ("declaration", "template", "system", "queries", "instantiation"):
+                if c.tag == "imports":
+                    self.fail("<imports> (external libraries) is not supported", c.line, "XML")
+                self.fail(f"unknown element <{c.tag}> in <nta>", c.line, "XML")
+        gsink = _Sink()
+        decl = root.find("declaration")
+        if decl is not None:
+            self.declarations(decl.text, decl.text_line or decl.line, self.glob, gsink)
+        self.apply_global_markers(gsink)
+        self.flush_ints(gsink, self.glob)
+        templates: list[tuple[Template, XNode]] = []
+        env_templates = {m["env"] for m in gsink.markers if "input" in m and "env" in m}
+        for tn in root.findall("template"):
+            t = _TemplateBuilder(self, tn).build()
+            templates.append((t, tn))
+        # the system definition
+        sysnode = root.find("system")
+        if sysnode is None:
+            self.fail("no <system> element", root.line, "XML")
+        self.where = "system definition"
+        ssink = _Sink()
+        text = sysnode.text
+        inst = root.find("instantiation")
+        line0 = sysnode.text_line or sysnode.line
+        if inst is not None and inst.text.strip():
+            text = inst.text + "\n" + text
+            line0 = inst.text_line or inst.line
+        rest = self.declarations(text, line0, self.glob, ssink, system=True)
+        self.apply_global_markers(ssink)
+        self.flush_ints(ssink, self.glob)
+        gsink.merge(ssink)
+        tmap = {t.name: t for t, _ in templates}
+        insts: dict[str, tuple[str, tuple[int, ...], int]] = {}
+        sysline: C.SystemLine | None = None
+        for r in rest:
+            if isinstance(r, C.Instantiation):
+                if r.template not in tmap:
+                    self.fail(f"instantiation of unknown template '{r.template}'", r.line)
+                t = tmap[r.template]
+                if len(r.args) != len(t.args):
+                    self.fail(f"{r.name} = {r.template}(...): {len(r.args)} argument(s), the "
+                              f"template takes {len(t.args)}", r.line)
+                try:
+                    args = tuple(self.const_eval(a, self.glob) for a in r.args)
+                except _NotConst as nc:
+                    self.fail(f"argument '{nc.name}' of {r.name} is not a constant", r.line)
+                if r.name in insts:
+                    self.fail(f"process '{r.name}' instantiated twice", r.line)
+                insts[r.name] = (r.template, args, r.line)
+            elif isinstance(r, C.SystemLine):
+                sysline = r
+        assert sysline is not None
+        if len(sysline.groups) > 1:
+            self.fail("process priorities ('<' in the system line) are not supported by tafsm",
+                      sysline.line)
+        processes: list[Process] = []
+        renamed: dict[str, str] = {}
+        auto: dict[str, Template] = {}
+        for name in sysline.groups[0]:
+            if name in insts:
+                tname, args, _ = insts[name]
+                if tname in env_templates:
+                    continue
+                processes.append(Process(name, tname, args))
+            elif name in tmap:
+                if name in env_templates:
+                    continue
+                t = tmap[name]
+                if not t.args:
+                    processes.append(Process(name, name, ()))
+                    renamed[name] = name + "_tmpl"
+                    continue
+                auto[name] = t
+                count = 1
+                for a in t.args:
+                    count *= a.hi - a.lo + 1
+                if count > 4096:
+                    self.fail(f"system {name}: its parameter ranges give {count} processes "
+                              "(at most 4096)", sysline.line)
+                for vals in product(*[range(a.lo, a.hi + 1) for a in t.args]):
+                    processes.append(Process(_auto_name(name, vals), name, tuple(vals)))
+            else:
+                self.fail(f"'{name}' in the system line is neither a process nor a template",
+                          sysline.line)
+        # rename templates whose name became a process name (IR names must differ)
+        pnames = {p.name for p in processes}
+        for t, _ in templates:
+            if t.name in pnames and t.name not in renamed:
+                renamed[t.name] = t.name + "_tmpl"
+        for old, new in renamed.items():
+            taken = set(tmap) | {p.name for p in processes}
+            while new in taken:
+                new += "_"
+            renamed[old] = new
+        final_templates = []
+        for t, _ in templates:
+            if t.name in env_templates:
+                continue
+            if t.name in renamed:
+                t = Template(renamed[t.name], t.locations, t.edges, t.initial, t.args, t.clocks,
+                             t.ints, t.consts, t.functions, t.doc, t.origin)
+            final_templates.append(t)
+        processes = [Process(p.name, renamed.get(p.template, p.template), p.args)
+                     for p in processes]
+        queries = self.queries(root, auto)
+        meta = next((m for m in gsink.markers if "network" in m), {})
+        name = meta.get("network") or _stem(self.file)
+        net = Network(
+            name,
+            tuple(final_templates),
+            tuple(processes),
+            tuple(self.clocks),
+            tuple(self.ints),
+            tuple(self.consts),
+            tuple(self.params),
+            tuple(self.channels),
+            tuple(queries),
+            meta.get("time_unit", "s"),
+            tuple(self.functions),
+            doc=_doc_of(gsink.comments, skip_first=True),
+            origin=self.origin(1),
+        )
+        from ...validate import validate
+
+        problems = validate(net)
+        if problems:
+            raise ValidationError(problems)
+        return net
+
+    def apply_global_markers(self, sink: _Sink) -> None:
+        params = {m["param"]: m for m in sink.markers if "param" in m}
+        inputs = {m["input"] for m in sink.markers if "input" in m}
+        for k in sink.consts:
+            if k.name in params:
+                m = params.pop(k.name)
+                if not isinstance(k.value, int):
+                    self.fail(f"parameter '{k.name}' is an array", m["_line"])
+                p = ParamDecl(k.name, int(m["lo"]), int(m["hi"]), m.get("default"),
+                              str(m.get("unit", "")), k.doc, k.origin)
+                self.params.append(p)
+                sym = self.glob.syms[k.name]
+                self.glob.syms[k.name] = Sym("param", p, sym.line, k.value)
+            else:
+                self.consts.append(k)
+        if params:
+            self.fail(f"{MARKER} marker for parameter '{next(iter(params))}', which is not a "
+                      "global constant", next(iter(params.values()))["_line"])
+        for ch in sink.channels:
+            if ch.name in inputs:
+                inputs.discard(ch.name)
+                ch = ChannelDecl(ch.name, ch.broadcast, ch.urgent, True, ch.size, ch.doc, ch.origin)
+                self.glob.syms[ch.name].decl = ch
+            self.channels.append(ch)
+        self.clocks.extend(sink.clocks)
+        self.functions.extend(sink.functions)
+
+    def flush_ints(self, sink: _Sink, scope: Scope, out: list[IntDecl] | None = None) -> list[IntDecl]:
+        tuples = {m["var"] for m in sink.markers if m.get("init") == "tuple" and "var" in m}
+        res = self.ints if out is None else out
+        for name, ti, init, size, line, doc in sink.pending_ints:
+            if name in tuples and size is not None and isinstance(init, int):
+                init = (init,) * size
+            d = IntDecl(name, ti.lo, ti.hi, init, size, doc, self.origin(line))
+            res.append(d)
+            scope.syms[name].decl = d
+        sink.pending_ints.clear()
+        return res
+
+    # ---- queries ------------------------------------------------------------------------
+    def queries(self, root: XNode, auto: dict[str, Template]) -> list[Query]:
+        qs = root.find("queries")
+        out: list[Query] = []
+        if qs is None:
+            return out
+        ids: set[str] = set()
+        for k, q in enumerate(qs.findall("query"), start=1):
+            f = q.find("formula")
+            c = q.find("comment")
+            formula = (f.text if f is not None else "").strip()
+            comment = (c.text if c is not None else "").strip()
+            marker: dict[str, Any] = {}
+            for m in _MARKER_RE.finditer(comment):
+                try:
+                    d = json.loads(m.group(1))
+                except ValueError:
+                    self.fail(f"unreadable {MARKER} marker in a query comment",
+                              c.line if c else q.line, "queries")
+                if isinstance(d, dict):
+                    marker = d
+            if "formula" in marker:
+                formula = str(marker["formula"])
+            if not formula or _only_comment(formula):
+                continue
+            qid = str(marker.get("id") or _comment_id(comment) or f"Q{k}")
+            while qid in ids:
+                qid += "_"
+            ids.add(qid)
+            expected = marker.get("expected", _comment_expected(comment)) if marker else \
+                _comment_expected(comment)
+            desc = _query_description(comment, qid, bool(marker))
+            formula = self.rewrite_query(formula, auto)
+            out.append(Query(qid, formula, expected, desc, str(marker.get("kind", "")),
+                             self.origin(f.line if f is not None else q.line)))
+        return out
+
+    def rewrite_query(self, formula: str, auto: dict[str, Template]) -> str:
+        """Replace typedef names in quantifier types (``forall (i : id_t)``) by the explicit
+        range ``int[lo,hi]``: the query language has no typedefs.  Everything else (``T(1).l``,
+        quantifiers, ``and``/``or``/``imply``) is left to the query parser.  The text is
+        scanned with the language's lexer (token columns), never with regular expressions."""
+        tds = {n: s.info for n, s in self.glob.syms.items() if s.kind == "typedef"}
+        if not tds:
+            return formula
+        flat = formula.replace("\r", " ").replace("\n", " ")
+        try:
+            toks = tokenize(flat)
+        except C.CSyntaxError:
+            return formula  # the query parser reports it, with the column
+        edits: list[tuple[int, int, str]] = []
+        for k in range(len(toks) - 5):
+            q, lp, _v, colon, ty, rp = toks[k:k + 6]
+            if (q.kind == "id" and q.text in ("forall", "exists", "sum") and lp.text == "("
+                    and _v.kind == "id" and colon.text == ":" and ty.kind == "id"
+                    and ty.text in tds and rp.text == ")"):
+                ti = tds[ty.text]
+                edits.append((ty.col - 1, ty.col - 1 + len(ty.text), f"int[{ti.lo},{ti.hi}]"))
+        for start, end, text in reversed(edits):
+            formula = formula[:start] + text + formula[end:]
+        return formula
+
+

@@ -1,0 +1,122 @@
+"""Scopes of the importer: symbols, type information, and the small structures the stages
+share (declaration sinks, generated names)."""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from ...functions import (
+    INT_MAX,
+    INT_MIN,
+    FunctionDef,
+)
+from ...ir import (
+    ChannelDecl,
+    ClockDecl,
+    ConstDecl,
+)
+
+
+
+@dataclass
+class Sym:
+    """What a name means: ``kind`` one of clock, int, const, param, arg, chan, typedef, func,
+    macro (a template constant depending on parameters), bound (a select/quantifier value)."""
+
+    kind: str
+    decl: Any
+    line: int | None = None
+    info: Any = None  # int: (lo, hi, size, is_bool); const: value; macro: (IntExpr, FExpr)
+
+
+@dataclass
+class TypeInfo:
+    kind: str  # int | bool | clock | chan | void
+    lo: int = INT_MIN
+    hi: int = INT_MAX
+    prefixes: tuple[str, ...] = ()
+    bounded: bool = False  # declared with an explicit range (or bool)
+
+    @property
+    def const(self) -> bool:
+        return "const" in self.prefixes
+
+
+class Scope:
+    def __init__(self, parent: Scope | None, template: str | None):
+        self.parent = parent
+        self.template = template
+        self.syms: dict[str, Sym] = {}
+
+    def get(self, name: str) -> Sym | None:
+        s: Scope | None = self
+        while s is not None:
+            if name in s.syms:
+                return s.syms[name]
+            s = s.parent
+        return None
+
+    def is_local(self, name: str) -> bool:
+        return name in self.syms
+
+    def add(self, name: str, sym: Sym, err: Any) -> None:
+        if name in self.syms:
+            err(f"'{name}' is declared twice (first at line {self.syms[name].line})", sym.line)
+        self.syms[name] = sym
+
+    def typedefs(self) -> set[str]:
+        out: set[str] = set()
+        s: Scope | None = self
+        while s is not None:
+            out |= {n for n, v in s.syms.items() if v.kind == "typedef"}
+            s = s.parent
+        return out
+
+
+# --------------------------------------------------------------------------------------------
+# the importer
+
+
+
+
+class _NotConst(Exception):
+    def __init__(self, name: str):
+        self.name = name
+
+
+@dataclass
+class _Sink:
+    clocks: list[ClockDecl] = field(default_factory=list)
+    pending_ints: list[tuple[str, TypeInfo, Any, int | None, int, str]] = field(default_factory=list)
+    consts: list[ConstDecl] = field(default_factory=list)
+    channels: list[ChannelDecl] = field(default_factory=list)
+    functions: list[FunctionDef] = field(default_factory=list)
+    markers: list[dict[str, Any]] = field(default_factory=list)
+    comments: list[tuple[int, str]] = field(default_factory=list)
+
+    def merge(self, o: _Sink) -> None:
+        self.markers.extend(o.markers)
+
+
+def _auto_name(t: str, vals: tuple[int, ...]) -> str:
+    if len(vals) == 1:
+        return f"{t}{vals[0]}".replace("-", "m")
+    return t + "".join(f"_{v}" for v in vals).replace("-", "m")
+
+
+def _stem(filename: str) -> str:
+    base = os.path.splitext(os.path.basename(filename))[0] if filename and not filename.startswith("<") \
+        else "uppaal"
+    s = re.sub(r"[^A-Za-z0-9_-]", "_", base) or "uppaal"
+    if not re.match(r"[A-Za-z_]", s):
+        s = "m_" + s
+    from ...names import RESERVED
+
+    if s.replace("-", "_") in RESERVED:
+        s += "_model"
+    return s
+
+
