@@ -1,0 +1,289 @@
+"""Issue 15, the parts in the UPPAAL importer, the C-like functions and the query parser.
+
+Those files were being refactored by another engineer while this hardening was done, so these
+regression tests are ready but marked ``xfail(strict=True)``: each documents a case that still
+ends in a traceback, a hang or a silent acceptance.  When a fix lands the test XPASSes, which
+fails the suite on purpose: remove its marker then.
+
+The contract every case checks: a clear project error (:class:`tafsm.errors.ModelError` naming
+the file / line / element), quickly -- never another exception, never a hang.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from tafsm.errors import ModelError
+
+UPPAAL_DOCTYPE = ("<!DOCTYPE nta PUBLIC '-//Uppaal Team//DTD Flat System 1.1//EN' "
+                  "'http://www.it.uu.se/research/group/darts/uppaal/flat-1_2.dtd'>\n")
+
+
+def model_xml(decl="", guard="x &gt;= 1", inv="x &lt;= 5", doctype="", enc="utf-8",
+              init="l0", src="l0", update="x = 0", fn="", marker=""):
+    """A one-template UPPAAL model with the given pieces."""
+    return (f'<?xml version="1.0" encoding="{enc}"?>\n{doctype}<nta>{marker}<declaration>'
+            f"clock x; clock y; int[0,10] n = 0; {decl}{fn}</declaration>"
+            '<template><name>P</name><location id="l0"><name>A</name>'
+            f'<label kind="invariant">{inv}</label></location>'
+            f'<location id="l1"><name>B</name></location><init ref="{init}"/>'
+            f'<transition><source ref="{src}"/><target ref="l1"/>'
+            f'<label kind="guard">{guard}</label><label kind="assignment">{update}</label>'
+            "</transition></template><system>system P;</system></nta>")
+
+
+def load(tmp_path, text, name="m.xml"):
+    from tafsm.io.uppaal import load_uppaal
+
+    f = tmp_path / name
+    f.write_text(text, encoding="utf-8")
+    return load_uppaal(str(f))
+
+
+def refused(tmp_path, text, *words):
+    """The import fails with a ModelError whose message contains ``words``."""
+    with no_deep_traceback(), pytest.raises(ModelError) as info:
+        load(tmp_path, text)
+    for w in words:
+        assert w in str(info.value)
+
+
+@contextlib.contextmanager
+def no_deep_traceback():
+    """Turn a RecursionError into a short failure (pytest spends seconds formatting the
+    thousand frames of the real one)."""
+    try:
+        yield
+    except RecursionError:
+        raise AssertionError("RecursionError") from None
+
+
+def test_the_helper_model_loads(tmp_path):  # the baseline the xfail cases vary
+    net = load(tmp_path, model_xml())
+    assert [p.name for p in net.processes] == ["P"]
+
+
+def test_undefined_entity_without_doctype_is_refused(tmp_path):  # handled already
+    refused(tmp_path, model_xml(inv="x &lt;= 1&zero;"), "entity")
+
+
+# ---- item 5: undefined entities are never dropped ------------------------------------------
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: an undefined entity is dropped when the "
+                   "file has a DOCTYPE naming an external DTD (UPPAAL's own)")
+def test_undefined_entity_with_the_uppaal_doctype_is_refused(tmp_path):
+    refused(tmp_path, model_xml(inv="x &lt;= 1&zero;", doctype=UPPAAL_DOCTYPE), "zero")
+
+
+# ---- importer tracebacks -------------------------------------------------------------------
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: unknown XML encoding name -> LookupError")
+def test_unknown_xml_encoding_is_a_model_error(tmp_path):
+    refused(tmp_path, model_xml(enc="klingon-8"), "klingon-8")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: guard x != y between clocks -> ValueError")
+def test_clock_disequality_guard_is_a_model_error(tmp_path):
+    refused(tmp_path, model_xml(guard="x != y"), "!=")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: a 5000-digit literal -> int/str digit limit")
+def test_a_5000_digit_literal_is_a_model_error(tmp_path):
+    refused(tmp_path, model_xml(decl="int[0,10] m = " + "9" * 5000 + ";"), "digits")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: a dangling <init ref> does not name the id")
+def test_dangling_init_ref_names_the_id(tmp_path):
+    refused(tmp_path, model_xml(init="nope"), "nope")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: a dangling <source ref> does not name the id")
+def test_dangling_source_ref_names_the_id(tmp_path):
+    refused(tmp_path, model_xml(src="ghost"), "ghost")
+
+
+def _vtxo_xml() -> str:
+    from tafsm.export import to_uppaal_xml
+    from tafsm.missions import get_model
+
+    return to_uppaal_xml(get_model("vtxo"))
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: @tafsm markers with wrong value types -> "
+                   "TypeError / ValueError / AttributeError")
+@pytest.mark.parametrize("old,new", [
+    ('"lo": 8,', '"lo": "eight",'),
+    ('"hi": 72,', '"hi": [72],'),
+    ('{"network": "vtxo", "time_unit": "s"}', '{"network": 5, "time_unit": 7}'),
+    ('"param": "u2"', '"param": ["u2"]'),
+])
+def test_markers_with_wrong_value_types(tmp_path, old, new):
+    src = _vtxo_xml()
+    assert old in src
+    refused(tmp_path, src.replace(old, new), "@tafsm")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: a marker with an input channel that is not "
+                   "a name is accepted")
+def test_marker_input_must_be_a_channel_name(tmp_path):
+    refused(tmp_path, _vtxo_xml().replace('"input": "accuracy_lost"', '"input": 3'), "@tafsm")
+
+
+# ---- deep nesting: iterative parsing or a bounded depth with a clear message -------------
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in the C-like parser -> "
+                   "RecursionError")
+@pytest.mark.parametrize("case", ["parens", "nots", "sum", "ternary", "blocks"])
+def test_deep_nesting_in_declarations_and_labels(tmp_path, case):
+    n = 20_000  # far beyond Python's recursion limit (1000)
+    text = {
+        "parens": lambda: model_xml(guard="(" * n + "x &gt;= 1" + ")" * n),
+        "nots": lambda: model_xml(update="n = " + "!" * n + "0"),
+        "sum": lambda: model_xml(update="n = " + "+".join(["0"] * n)),
+        "ternary": lambda: model_xml(update="n = " + "1 ? " * n + "0" + " : 0" * n),
+        "blocks": lambda: model_xml(fn="void f() { " + "{" * n + "}" * n + " }"),
+    }[case]()
+    refused(tmp_path, text)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: 100k-deep JSON in a @tafsm marker -> "
+                   "RecursionError")
+def test_deep_json_in_a_marker(tmp_path):
+    src = _vtxo_xml().replace('{"network": "vtxo", "time_unit": "s"}',
+                              '{"network": "vtxo", "time_unit": "s", "x": '
+                              + "[" * 20_000 + "]" * 20_000 + "}")
+    refused(tmp_path, src, "@tafsm")
+
+
+# ---- queries (item 4, parser side) ---------------------------------------------------------
+
+
+def _vtxo():
+    from tafsm.missions import get_model
+
+    return get_model("vtxo")
+
+
+@pytest.mark.parametrize("q", ["%%% ###", "", "   ", "E<> Foo.Bar", "E<> Mission.obj ** 2",
+                               "E<> Mission.obj == 1 / 0", "E<> DUR[99] == 1",
+                               "E<> Mission.End E<> Mission.End", "E<> Mission.End\x00"])
+def test_malformed_queries_are_model_errors(q):  # handled already: keep them so
+    from verification.queries import parse_query
+
+    with pytest.raises(ModelError):
+        parse_query(q, _vtxo())
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: division by a constant zero in a query is "
+                   "accepted (UNKNOWN at check time instead of a query error)")
+@pytest.mark.parametrize("q", ["E<> Mission.obj / 0 == 1", "E<> Mission.obj % 0 == 1"])
+def test_division_by_constant_zero_in_a_query(q):
+    from verification.queries import parse_query
+
+    with pytest.raises(ModelError, match="zero"):
+        parse_query(q, _vtxo())
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in queries -> RecursionError")
+@pytest.mark.parametrize("q", ["E<> " + "(" * 20_000 + "Mission.End" + ")" * 20_000,
+                               "E<> " + "!" * 20_000 + "Mission.End"], ids=["parens", "nots"])
+def test_deep_nesting_in_queries(q):
+    from verification.queries import parse_query
+
+    with no_deep_traceback(), pytest.raises(ModelError):
+        parse_query(q, _vtxo())
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in a .q file -> RecursionError")
+def test_deep_nesting_in_a_query_file(tmp_path):
+    from verification.queries import load_query_file, parse_query
+
+    f = tmp_path / "deep.q"
+    f.write_text("E<> " + "(" * 20_000 + "Mission.End" + ")" * 20_000 + "\n")
+    with no_deep_traceback(), pytest.raises(ModelError):
+        for q in load_query_file(str(f)):
+            parse_query(q.formula, _vtxo())
+
+
+# ---- hangs and memory: in a subprocess with a time and memory cap -------------------------
+
+
+def _bounded(code: str, seconds: float, mem_mib: int = 1024) -> subprocess.CompletedProcess:
+    """Run ``code``; it must print REFUSED (a ModelError) within ``seconds`` and ``mem_mib``."""
+    def cap() -> None:  # pragma: no cover - runs in the child
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_AS, (mem_mib * 2 ** 20, mem_mib * 2 ** 20))
+
+    prog = textwrap.dedent("""
+        import sys
+        from tafsm.errors import ModelError
+        try:
+        {body}
+        except ModelError as exc:
+            print("REFUSED", exc)
+    """).format(body=textwrap.indent(textwrap.dedent(code), "    "))
+    try:
+        return subprocess.run([sys.executable, "-c", prog], capture_output=True, text=True,
+                              timeout=seconds, preexec_fn=cap, check=False)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"no answer within {seconds} s")
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: forall over 10^9 values is expanded at "
+                   "parse time (hangs / exhausts memory)")
+def test_forall_over_a_huge_range_is_refused_up_front():
+    p = _bounded("""
+        from tafsm.missions import get_model
+        from verification.queries import parse_query
+        parse_query("A[] forall (i : int[0, 1000000000]) i >= 0", get_model("vtxo"))
+    """, 4)
+    assert "REFUSED" in p.stdout, p.stderr[-300:]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: const int K = 1 << 100000000000 exhausts "
+                   "memory (MemoryError) instead of a clear error")
+def test_a_huge_constant_is_refused_up_front(tmp_path):
+    f = tmp_path / "k.xml"
+    f.write_text(model_xml(decl="const int K = 1 &lt;&lt; 100000000000;"))
+    p = _bounded(f"""
+        from tafsm.io.uppaal import load_uppaal
+        load_uppaal({str(f)!r})
+    """, 10, mem_mib=400)
+    assert "REFUSED" in p.stdout, p.stderr[-300:]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: int a[100000000] is accepted; building the "
+                   "system then exhausts memory")
+def test_a_huge_array_is_refused_up_front(tmp_path):
+    f = tmp_path / "a.xml"
+    f.write_text(model_xml(decl="int a[100000000];"))
+    p = _bounded(f"""
+        from tafsm.io.uppaal import load_uppaal
+        from tafsm.semantics import System
+        System(load_uppaal({str(f)!r}))
+    """, 10, mem_mib=400)
+    assert "REFUSED" in p.stdout, p.stderr[-300:]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15: a range loop for (i : int[0,10^9]) in a "
+                   "C-like function has no iteration cap and ignores --time-limit")
+def test_a_range_loop_in_a_function_respects_the_budget(tmp_path):
+    f = tmp_path / "loop.xml"
+    f.write_text(model_xml(fn="int f() { int s = 0; for (i : int[0,1000000000]) "
+                              "{ s = (s + 1) % 10; } return s; }", update="n = f()"))
+    try:
+        p = subprocess.run([sys.executable, "-m", "tafsm", "check", str(f), "--time-limit", "1",
+                            "--query", "E<> P.B"], capture_output=True, text=True, timeout=6,
+                           check=False)
+    except subprocess.TimeoutExpired:
+        pytest.fail("still running after 6 s with --time-limit 1")
+    assert p.returncode in (1, 2) and "Traceback" not in p.stderr
