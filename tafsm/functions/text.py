@@ -8,6 +8,15 @@ to the same tree).
 
 from __future__ import annotations
 
+from ..expressions.ctext import (
+    assign_text,
+    binary_text,
+    call_text,
+    incdec_text,
+    index_text,
+    ternary_text,
+    unary_text,
+)
 from .ast import (
     FAssign,
     FBin,
@@ -34,11 +43,6 @@ from .ast import (
 
 __all__ = ["fexpr_text", "stmt_text", "atomic_text"]
 
-_FPREC = {"||": 4, "&&": 5, "|": 6, "^": 7, "&": 8, "==": 9, "!=": 9, "<": 10, "<=": 10,
-          ">=": 10, ">": 10, "<?": 11, ">?": 11, "<<": 12, ">>": 12, "+": 13, "-": 13,
-          "*": 14, "/": 14, "%": 14}
-
-
 def fexpr_text(e: FExpr, prec: int = 0) -> str:
     """UPPAAL text of a function-language expression (parenthesised where needed; the text
     parses back to the same tree)."""
@@ -47,27 +51,19 @@ def fexpr_text(e: FExpr, prec: int = 0) -> str:
     if isinstance(e, (FLocal, FModel)):
         return e.name
     if isinstance(e, FIndex):
-        return f"{fexpr_text(e.base, 20)}[{fexpr_text(e.index)}]"
+        return index_text(e.base, e.index, fexpr_text)
     if isinstance(e, FCall):
-        return f"{e.fn.name}({', '.join(fexpr_text(a, 3) for a in e.args)})"
+        return call_text(e.fn.name, e.args, fexpr_text, 3)
     if isinstance(e, FIncDec):
-        t = fexpr_text(e.target, 20)
-        s = f"{e.op}{t}" if e.prefix else f"{t}{e.op}"
-        return s if prec <= 15 else f"({s})"
+        return incdec_text(e.op, e.prefix, e.target, prec, fexpr_text)
     if isinstance(e, FUn):
-        a = fexpr_text(e.arg, 16)
-        s = f"-({a})" if e.op == "-" and isinstance(e.arg, FNum) else f"{e.op}{a}"
-        return s if prec <= 15 else f"({s})"
+        return unary_text(e.op, e.arg, prec, fexpr_text, isinstance(e.arg, FNum))
     if isinstance(e, FBin):
-        p = _FPREC[e.op]
-        s = f"{fexpr_text(e.left, p)} {e.op} {fexpr_text(e.right, p + 1)}"
-        return s if prec <= p else f"({s})"
+        return binary_text(e.op, e.left, e.right, prec, fexpr_text)
     if isinstance(e, FCond):
-        s = f"{fexpr_text(e.cond, 4)} ? {fexpr_text(e.then, 3)} : {fexpr_text(e.other, 3)}"
-        return s if prec <= 3 else f"({s})"
+        return ternary_text(e.cond, e.then, e.other, prec, fexpr_text)
     if isinstance(e, FAssign):
-        s = f"{fexpr_text(e.target, 3)} {e.op} {fexpr_text(e.value, 2)}"
-        return s if prec <= 2 else f"({s})"
+        return assign_text(e.op, e.target, e.value, prec, fexpr_text)
     raise TypeError(f"cannot print {e!r}")
 
 

@@ -44,6 +44,15 @@ __all__ = [
 ]
 
 
+from ..expressions.ctext import (
+    assign_text,
+    binary_text,
+    call_text,
+    incdec_text,
+    index_text,
+    ternary_text,
+    unary_text,
+)
 from ..lexer import CSyntaxError, Token, tokenize  # the one lexer of the language
 
 
@@ -926,11 +935,6 @@ def parse_system(text: str, line0: int = 1, typedefs: set[str] | None = None,
 # --------------------------------------------------------------------------------------------
 # printing (used to rewrite imported query formulas)
 
-_PREC = {
-    "imply": 1, "||": 4, "&&": 5, "|": 6, "^": 7, "&": 8, "==": 9, "!=": 9, "<": 10,
-    "<=": 10, ">=": 10, ">": 10, "<?": 11, ">?": 11, "<<": 12, ">>": 12, "+": 13, "-": 13,
-    "*": 14, "/": 14, "%": 14,
-}
 
 
 def print_type(t: TypeSpec) -> str:
@@ -952,31 +956,23 @@ def print_expr(e: Any, prec: int = 0) -> str:
     if isinstance(e, Deadlock):
         return "deadlock"
     if isinstance(e, IndexE):
-        return f"{print_expr(e.base, 20)}[{print_expr(e.index)}]"
+        return index_text(e.base, e.index, print_expr)
     if isinstance(e, CallE):
-        return f"{print_expr(e.func, 20)}({', '.join(print_expr(a) for a in e.args)})"
+        return call_text(print_expr(e.func, 20), e.args, print_expr)
     if isinstance(e, Member):
         return f"{print_expr(e.obj, 20)}.{e.name}"
     if isinstance(e, Prime):
         return f"{print_expr(e.arg, 20)}'"
     if isinstance(e, IncDec):
-        s = f"{e.op}{print_expr(e.target, 20)}" if e.prefix else f"{print_expr(e.target, 20)}{e.op}"
-        return s if prec <= 15 else f"({s})"
+        return incdec_text(e.op, e.prefix, e.target, prec, print_expr)
     if isinstance(e, Unary):
-        arg = print_expr(e.arg, 16)
-        s = f"-({arg})" if e.op == "-" and isinstance(e.arg, Num) else f"{e.op}{arg}"
-        return s if prec <= 15 else f"({s})"
+        return unary_text(e.op, e.arg, prec, print_expr, isinstance(e.arg, Num))
     if isinstance(e, Binary):
-        p = _PREC[e.op]
-        op = f" {e.op} "
-        s = f"{print_expr(e.left, p)}{op}{print_expr(e.right, p + 1)}"
-        return s if prec <= p else f"({s})"
+        return binary_text(e.op, e.left, e.right, prec, print_expr)
     if isinstance(e, Ternary):
-        s = f"{print_expr(e.cond, 4)} ? {print_expr(e.then, 3)} : {print_expr(e.other, 3)}"
-        return s if prec <= 3 else f"({s})"
+        return ternary_text(e.cond, e.then, e.other, prec, print_expr)
     if isinstance(e, AssignE):
-        s = f"{print_expr(e.target, 3)} {e.op} {print_expr(e.value, 2)}"
-        return s if prec <= 2 else f"({s})"
+        return assign_text(e.op, e.target, e.value, prec, print_expr)
     if isinstance(e, Quant):
         s = f"{e.kind} ({e.var} : {print_type(e.type)}) {print_expr(e.body, 0)}"
         return s if prec <= 0 else f"({s})"

@@ -1,0 +1,71 @@
+"""C-like text layout, written once: operator precedence and parenthesisation shared by the
+printer of the function language (:func:`tafsm.functions.text.fexpr_text`) and of UPPAAL parse
+trees (:func:`tafsm.io.cparse.print_expr`).  Each helper takes ``show(node, prec)``, the
+printer of sub-expressions.
+
+>>> show = lambda e, p: str(e)
+>>> binary_text("*", "a + b", "c", 0, lambda e, p: f"({e})" if " " in e and p > 13 else e)
+'(a + b) * c'
+>>> unary_text("-", 3, 0, show, literal=True)
+'-(3)'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+__all__ = ["PREC", "binary_text", "unary_text", "incdec_text", "ternary_text", "assign_text",
+           "index_text", "call_text"]
+
+#: Binding strength of the binary operators (higher binds tighter); unary operators are 16,
+#: postfix 20, ``?:`` 3, assignments 2.
+PREC = {
+    "imply": 1, "||": 4, "&&": 5, "|": 6, "^": 7, "&": 8, "==": 9, "!=": 9, "<": 10,
+    "<=": 10, ">=": 10, ">": 10, "<?": 11, ">?": 11, "<<": 12, ">>": 12, "+": 13, "-": 13,
+    "*": 14, "/": 14, "%": 14,
+}
+
+Show = Callable[[Any, int], str]
+
+
+def _paren(s: str, level: int, prec: int) -> str:
+    return s if prec <= level else f"({s})"
+
+
+def binary_text(op: str, left: Any, right: Any, prec: int, show: Show) -> str:
+    """``left op right`` (left-associative)."""
+    p = PREC[op]
+    return _paren(f"{show(left, p)} {op} {show(right, p + 1)}", p, prec)
+
+
+def unary_text(op: str, arg: Any, prec: int, show: Show, literal: bool = False) -> str:
+    """``op arg``; a negated literal is written ``-(3)`` so that it reparses as a negation."""
+    a = show(arg, 16)
+    return _paren(f"-({a})" if op == "-" and literal else f"{op}{a}", 15, prec)
+
+
+def incdec_text(op: str, prefix: bool, target: Any, prec: int, show: Show) -> str:
+    """``++x`` / ``x++``."""
+    t = show(target, 20)
+    return _paren(f"{op}{t}" if prefix else f"{t}{op}", 15, prec)
+
+
+def ternary_text(cond: Any, then: Any, other: Any, prec: int, show: Show) -> str:
+    """``c ? a : b``."""
+    return _paren(f"{show(cond, 4)} ? {show(then, 3)} : {show(other, 3)}", 3, prec)
+
+
+def assign_text(op: str, target: Any, value: Any, prec: int, show: Show) -> str:
+    """``target op value``."""
+    return _paren(f"{show(target, 3)} {op} {show(value, 2)}", 2, prec)
+
+
+def index_text(base: Any, index: Any, show: Show) -> str:
+    """``base[index]``."""
+    return f"{show(base, 20)}[{show(index, 0)}]"
+
+
+def call_text(func: str, args: Sequence[Any], show: Show, arg_prec: int = 0) -> str:
+    """``func(a, b)``."""
+    return f"{func}({', '.join(show(a, arg_prec) for a in args)})"
