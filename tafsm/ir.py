@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any, Union
 
 from .errors import SourceRef
-from .expr import TRUE, BoolExpr, ClockConstraint, Expr, IntExpr, Ref, Index
+from .expr import TRUE, BoolExpr, ClockConstraint, IntExpr, Ref, Index
 
 __all__ = [
     "ClockDecl",

@@ -490,19 +490,21 @@ class Parser:
         self.expect(";")
         return out
 
+    def comma_list(self, item: Any, close: str) -> list[Any]:
+        """Items separated by ``,`` up to ``close`` (consumed); empty when ``close`` is next."""
+        out: list[Any] = []
+        if not self.at(close):
+            out.append(item())
+            while self.at(","):
+                self.next()
+                out.append(item())
+        self.expect(close)
+        return out
+
     def parse_initialiser(self) -> Any:
         if self.at("{"):
             self.next()
-            items = []
-            if not self.at("}"):
-                while True:
-                    items.append(self.parse_initialiser())
-                    if self.at(","):
-                        self.next()
-                        continue
-                    break
-            self.expect("}")
-            return items
+            return self.comma_list(self.parse_initialiser, "}")
         return self.parse_assign()
 
     def parse_params(self) -> list[Param]:
@@ -732,16 +734,7 @@ class Parser:
                 e = IndexE(e, idx, t.line)
             elif self.at("("):
                 self.next()
-                args = []
-                if not self.at(")"):
-                    while True:
-                        args.append(self.parse_assign())
-                        if self.at(","):
-                            self.next()
-                            continue
-                        break
-                self.expect(")")
-                e = CallE(e, args, t.line)
+                e = CallE(e, self.comma_list(self.parse_assign, ")"), t.line)
             elif self.at("."):
                 self.next()
                 name = self.tok
