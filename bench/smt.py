@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tafsm.missions import get_model
 from tafsm.models import fischer
 from verification import smt
-from verification.smt.bmc import bmc
+from verification.smt.bmc import Budget, bmc
 from verification.smt.encode import Encoding
 from verification.smt.engine import build_problem, parse
 
@@ -43,7 +43,7 @@ def bmc_run(net, query, depth, incremental, params=None):
     enc = Encoding(net, params)
     prob = build_problem(enc, ast, text)
     t0 = time.monotonic()
-    o = bmc(prob, depth, incremental=incremental, deadline=time.monotonic() + 300)
+    o = bmc(prob, depth, incremental=incremental, budget=Budget(None, time.monotonic() + 300))
     return time.monotonic() - t0, o
 
 
@@ -83,10 +83,12 @@ def main() -> None:
         r = smt.check(net, fischer.mutex_query(n), time_limit=120)
         dt = time.monotonic() - t0
         rows.append((f"fischer-{n}", r.status, r.stats.get("engine"), f"{dt:.2f}",
+                     f"{r.stats.get('rlimit_used', 0) / 1e6:.1f}",
                      r.stats.get("recheck_seconds", "-"),
                      r.stats.get("chc", {}).get("seconds", "-"),
                      r.stats.get("kind", {}).get("result", "-")))
-    print(table(rows, ("model", "status", "by", "total s", "recheck s", "spacer s", "k-ind")))
+    print(table(rows, ("model", "status", "by", "total s", "Munits", "recheck s", "spacer s",
+                       "k-ind")))
 
     print("\n== 3. VTXO catalogues (A[] / E<>; symbolic parameters; target < 10 s each)")
     rows = []

@@ -36,9 +36,9 @@ State layout: a discrete state is ``(locs, vals)``: ``locs[p]`` the location ind
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Generic, NamedTuple, Protocol, TypeVar
+from typing import NamedTuple, Protocol, TypeVar
 
 from .errors import ModelError, RangeError, SemanticsError
 from .expr import (
@@ -71,6 +71,7 @@ __all__ = [
     "TransitionSystem",
     "ConcreteState",
     "ConcreteSemantics",
+    "UntimedSemantics",
     "bound",
     "atom_constraints",
     "satisfies",
@@ -676,7 +677,13 @@ L = TypeVar("L")
 
 
 class TransitionSystem(Protocol[S, L]):
-    """What every search algorithm is written against: initial states and labelled successors."""
+    """What every search algorithm is written against: initial states and labelled successors.
+
+    Implemented by :class:`ConcreteSemantics` (discrete successors of exact valuations),
+    :class:`UntimedSemantics` (the untimed abstraction), the integer-time semantics of
+    :mod:`verification.oracle` and the zone graph of :mod:`verification.zg`; the searches of
+    :mod:`verification.algorithms` take any of them.
+    """
 
     def initial_states(self) -> Iterable[S]: ...
 
@@ -696,7 +703,7 @@ class ConcreteState(NamedTuple):
 
 
 @dataclass
-class ConcreteSemantics(Generic[S, L]):
+class ConcreteSemantics:
     """Dense-time semantics over exact rational clock valuations.
 
     ``successors`` gives the discrete (action) successors; delays are taken with
@@ -704,7 +711,6 @@ class ConcreteSemantics(Generic[S, L]):
     """
 
     system: System
-    _cache: dict = field(default_factory=dict, repr=False)
 
     def initial_states(self) -> list[ConcreteState]:
         locs, vals = self.system.initial()
@@ -762,3 +768,31 @@ class ConcreteSemantics(Generic[S, L]):
 
     def delay(self, s: ConcreteState, d: Fraction) -> ConcreteState:
         return ConcreteState(s.locs, s.vals, (Fraction(0),) + tuple(c + d for c in s.clocks[1:]))
+
+
+class UntimedSemantics:
+    """The untimed abstraction: discrete states and every discrete transition whose data part
+    is enabled, clock guards and invariants ignored (a transition whose update raises is not
+    a successor).  Every timed run projects onto a run of it.
+
+    Examples
+    --------
+    >>> from tafsm.models import fischer
+    >>> ts = UntimedSemantics(System(fischer.build(n=2, k=2)))
+    >>> [d0] = ts.initial_states()
+    >>> [j.describe() for j, _ in ts.successors(d0)]
+    ['P1: A -> req', 'P2: A -> req']
+    """
+
+    def __init__(self, system: System):
+        self.system = system
+
+    def initial_states(self) -> list[DState]:
+        return [self.system.initial()]
+
+    def successors(self, state: DState) -> Iterator[tuple[Joint, DState]]:
+        """Raises :class:`tafsm.errors.SemanticsError` where the relation itself raises (a
+        data guard divides by zero, a channel index is out of bounds)."""
+        for j in self.system.transitions(state):
+            if j.error is None:
+                yield j, j.target  # type: ignore[misc]

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from tafsm.errors import TafsmError
+from tafsm.errors import ModelError, TafsmError
 from tafsm.ir import Network, Query
 
 from .evidence import BOUNDED, PROVED, UNKNOWN, VIOLATED, Report, Result
@@ -39,7 +39,7 @@ def _engine(name: str) -> Any:
         from . import smt
 
         return smt
-    raise ValueError(f"unknown engine {name!r} (engines: {', '.join(ENGINES)})")
+    raise ModelError(f"unknown engine {name!r} (engines: {', '.join(ENGINES)})", "check")
 
 
 def _combine(q: Query | str, a: Result, b: Result) -> Result:

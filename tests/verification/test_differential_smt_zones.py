@@ -53,9 +53,11 @@ def reachability_problems(draw):
 @given(reachability_problems())
 def test_smt_and_zones_agree_on_reachability(problem):
     net, params, q = problem
-    a = zones.check(net, q, params, time_limit=10, max_states=20000)
+    # deterministic budgets only (states, Z3 resource units); the wall clock is a loose guard,
+    # so a conclusive assertion cannot flip on a loaded machine
+    a = zones.check(net, q, params, max_states=20000)
     steps = len([s for s in a.trace if s.edges]) if a.trace else 0
-    b = smt.check(net, q, params, time_limit=8, depth=max(steps, 12))
+    b = smt.check(net, q, params, rlimit=20_000_000, time_limit=600, depth=max(steps, 12))
     if a.status in (PROVED, VIOLATED) and b.status in (PROVED, VIOLATED):
         assert a.holds == b.holds, (str(q), params, a.status, b.status, str(net))
     if a.status == PROVED:  # a replayed witness of <= depth steps: BMC must find one

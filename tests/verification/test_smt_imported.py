@@ -58,9 +58,13 @@ ENGINE = {
     ("broadcast", "B1"): "kind", ("broadcast", "B3"): "kind", ("broadcast", "B4"): "kind",
     ("fischer", "D1"): "kind",
 }
-#: rows that need more than a few seconds (see the module docstring), with their budget
-SLOW = {("features", "F1"): 120, ("features", "F4"): 120, ("features", "F7"): 240,
-        ("fischer", "ME1"): 60, ("fischer", "ME2"): 60}
+#: rows that need more than a few seconds (see the module docstring), with their budget in
+#: Z3 resource units (deterministic: the verdicts cannot flip on a loaded machine; the wall
+#: clock is only a loose guard)
+SLOW = {("features", "F1"): 500_000_000, ("features", "F4"): 500_000_000,
+        ("features", "F7"): 1_000_000_000, ("fischer", "ME1"): 250_000_000,
+        ("fischer", "ME2"): 250_000_000}
+GUARD = 1800.0
 
 
 @functools.lru_cache(maxsize=None)
@@ -74,7 +78,7 @@ def _smt(name: str, qid: str):
     net = _load(name)
     q = next(x for x in net.queries if x.id == qid)
     return smt.check(net, q, net.default_params(), engine=ENGINE.get((name, qid), "auto"),
-                     time_limit=SLOW.get((name, qid), 30))
+                     rlimit=SLOW.get((name, qid), smt.DEFAULT_RLIMIT), time_limit=GUARD)
 
 
 def _rows():
@@ -294,7 +298,7 @@ def test_errors_and_unrolling_limits_are_never_verdicts(case, decl, guard, assig
     net = _one(decl, guard, assign)
     z = zones.check(net, net.queries[0])
     assert z.status == zone, z.reason
-    r = smt.check(net, net.queries[0], time_limit=20)
+    r = smt.check(net, net.queries[0], time_limit=GUARD)
     assert r.status == UNKNOWN and r.reason.startswith(smt_reason), r.reason
     if case == "beyond-the-unrolling":
         assert "data guard 'f() == 100'" in r.reason and "static bound" in r.reason
@@ -336,7 +340,7 @@ def test_a_static_loop_bound_overrun_is_an_error_state():
 def test_a_reference_to_a_cell_with_a_variable_index():
     net = _one("int[0,3] a[3]; int[0,2] j = 1; void set(int &amp;x) { x = 2; }", "a[1] == 2",
                "set(a[j])")
-    r = smt.check(net, net.queries[0], time_limit=20)
+    r = smt.check(net, net.queries[0], time_limit=GUARD)
     assert r.status == PROVED and r.replayed
 
 

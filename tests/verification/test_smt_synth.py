@@ -13,6 +13,7 @@ from tafsm.runtime import replay
 from verification import certificates
 from verification.evidence import TraceStep
 from verification.smt import SynthResult, synth
+from verification.smt.engine import SMTUsageError
 
 
 def window_model(bad_lo: int = 40, bad_hi: int | None = None):
@@ -121,7 +122,12 @@ def test_synth_whole_catalogue_and_errors():
     out = synth(net, None, ["u2"], {"u1": 60, "u4": 120}, time_limit=60)
     assert isinstance(out, list) and len(out) == 8  # the A[] queries of the catalogue
     assert all(r.intervals == [[8, 72]] for r in out)
-    with pytest.raises(ValueError, match="safety"):
+    with pytest.raises(SMTUsageError, match="safety"):
         synth(net, "E<> Mission.End", ["u2"])
-    with pytest.raises(ValueError, match="one or two"):
+    with pytest.raises(SMTUsageError, match="one or two"):
         synth(net, "A[] true", [])
+    with pytest.raises(SMTUsageError, match="unknown parameter 'zzz'"):
+        synth(net, "A[] true", ["zzz"])
+    from tafsm.errors import ModelError
+
+    assert issubclass(SMTUsageError, ModelError)  # the CLI turns it into exit 2

@@ -10,13 +10,24 @@ certificates, and parameter synthesis.
 See ``docs/smt.md`` for the encoding, the engines, the statuses and the certificate format.
 """
 
-from .engine import DEFAULT_DEPTH, DEFAULT_TIME_LIMIT, ENGINES, check, check_all, to_smtlib
+from .engine import (
+    DEFAULT_DEPTH,
+    DEFAULT_RLIMIT,
+    DEFAULT_TIME_LIMIT,
+    ENGINES,
+    SMTUsageError,
+    check,
+    check_all,
+    to_smtlib,
+)
 from .synth import SynthResult, synth
 
 __all__ = [
            "DEFAULT_DEPTH",
+           "DEFAULT_RLIMIT",
            "DEFAULT_TIME_LIMIT",
            "ENGINES",
+           "SMTUsageError",
            "SynthResult",
            "check",
            "check_all",

@@ -25,6 +25,7 @@ from typing import Any
 
 import z3
 
+from tafsm.errors import TafsmError
 from tafsm.runtime import replay
 from verification.evidence import TraceStep
 
@@ -42,8 +43,9 @@ __all__ = [
 ]
 
 
-class TraceReplayBug(RuntimeError):
-    """A trace read from a Z3 model does not replay on the supervisor (an encoding bug)."""
+class TraceReplayBug(TafsmError):
+    """Internal error: a trace read from a Z3 model is not a run of the model (it does not
+    replay on the supervisor, or a value is not a rational): an encoding bug, never output."""
 
 
 @dataclass
@@ -57,8 +59,14 @@ class Problem:
     kind: str  # "A[]" (target = violation) or "E<>" (target = witness)
     text: str
 
+    @property
+    def ctx(self) -> z3.Context:
+        """The Z3 context of the problem's terms (every solver of the engine uses it)."""
+        return self.target.ctx
+
     def error(self) -> z3.BoolRef:
-        return z3.Or(*(c for _, c in self.errors)) if self.errors else z3.BoolVal(False)
+        return (z3.Or(*(c for _, c in self.errors)) if self.errors
+                else z3.BoolVal(False, ctx=self.ctx))
 
     def bad(self) -> z3.BoolRef:
         return z3.Or(self.target, self.error())
@@ -70,8 +78,8 @@ def model_fraction(v: z3.ExprRef) -> Fraction:
     if z3.is_int_value(v):
         return Fraction(v.as_long())
     if z3.is_algebraic_value(v):  # pragma: no cover - linear arithmetic never yields these
-        raise ValueError(f"irrational value {v} in a model")
-    raise ValueError(f"not a numeral: {v}")
+        raise TraceReplayBug(f"irrational value {v} in a model")
+    raise TraceReplayBug(f"not a numeral: {v}")
 
 
 class Unrolling:
@@ -83,7 +91,8 @@ class Unrolling:
         self.prefix = prefix
         self.states: list[StateVars] = [enc.state_vars(f"@{prefix}0")]
         self.trs: list[z3.ArithRef | None] = [None]
-        self.ds: list[z3.ArithRef] = [z3.Real(f"d@{prefix}0")]
+        self.ctx = enc.tr.ctx
+        self.ds: list[z3.ArithRef] = [z3.Real(f"d@{prefix}0", self.ctx)]
         self._T = enc.trans()
 
     def init(self) -> z3.BoolRef:
@@ -94,8 +103,8 @@ class Unrolling:
         enc = self.enc
         k = len(self.states)
         s = enc.state_vars(f"@{self.prefix}{k}")
-        tr = z3.Int(f"tr@{self.prefix}{k}")
-        d = z3.Real(f"d@{self.prefix}{k}")
+        tr = z3.Int(f"tr@{self.prefix}{k}", self.ctx)
+        d = z3.Real(f"d@{self.prefix}{k}", self.ctx)
         self.states.append(s)
         self.trs.append(tr)
         self.ds.append(d)
@@ -143,21 +152,26 @@ def extract_trace(unr: Unrolling, m: z3.ModelRef, depth: int) -> tuple[list[Trac
     return steps, params
 
 
+#: Resource units of each grid tried by :func:`tidy` (cosmetic, but part of the evidence).
+TIDY_RLIMIT = 4_000_000
+
+
 def tidy(solver_constraints: list[z3.BoolRef], unr: Unrolling, m: z3.ModelRef, depth: int,
-         extra: list[z3.BoolRef], deadline: float | None) -> z3.ModelRef:
+         extra: list[z3.BoolRef], budget: Budget | None) -> z3.ModelRef:
     """A readable model on the same path: the joint transitions of ``m`` kept, every delay on
     the grid ``1/den`` (den = 1, 2, 4, ... 64) and the total time least on that grid.
-    Falls back to ``m``.  (Deterministic given the inputs; purely cosmetic.)"""
+    Falls back to ``m``.  Each grid gets :data:`TIDY_RLIMIT` resource units, so the result
+    is deterministic given the inputs (the budget's wall clock only guards)."""
     fix = [unr.trs[i] == m.eval(unr.trs[i], model_completion=True) for i in range(1, depth + 1)]
     enc = unr.enc
     fix += [v == m.eval(v, model_completion=True) for v in enc.param_vars.values()]
     base = [*solver_constraints, *extra, *fix]
     for den in (1, 2, 4, 8, 16, 64):
-        if deadline is not None and time.monotonic() > deadline:
+        if budget is not None and budget.expired():
             break
-        o = z3.Optimize()
-        o.set("timeout", 2000)
-        ks = [z3.Int(f"tidy.k{i}") for i in range(depth + 1)]
+        o = z3.Optimize(ctx=unr.ctx)
+        o.set("rlimit", TIDY_RLIMIT)
+        ks = [z3.Int(f"tidy.k{i}", unr.ctx) for i in range(depth + 1)]
         o.add(*base)
         o.add(*[unr.ds[i] == z3.ToReal(ks[i]) / den for i in range(depth + 1)])
         o.add(*[unr.ds[i] >= 0 for i in range(depth + 1)])  # d@0 is free without clocks
@@ -190,25 +204,96 @@ class BMCOutcome:
     checks: int = 0
 
 
-def _remaining(deadline: float | None) -> int | None:
-    if deadline is None:
-        return None
-    return max(1, int((deadline - time.monotonic()) * 1000))
+def rlimit_count(s: z3.Solver | z3.Optimize) -> int:
+    """The resource counter of the Z3 context ``s`` lives in (Z3's deterministic measure of
+    work: it counts the same for the same calls in the same order, whatever the machine)."""
+    return int(s.statistics().get_key_value("rlimit count"))
 
 
-def _check(s: z3.Solver, deadline: float | None, *assumptions: z3.BoolRef) -> z3.CheckSatResult:
-    ms = _remaining(deadline)
-    if ms is not None:
-        s.set("timeout", ms)
+@dataclass(frozen=True)
+class Budget:
+    """A deterministic budget of Z3 resource units with a wall-clock outer guard.
+
+    ``units`` resource units (Z3's ``rlimit``) may be spent from ``start`` (the context's
+    counter when the budget was opened, see :func:`rlimit_count`); ``deadline`` is a
+    ``time.monotonic()`` instant.  A search is cut by whichever runs out first; the units run
+    out at the same point of the search on every machine, so answers given within them are a
+    function of the inputs only, and the wall clock only guards against a machine that is far
+    slower than expected (``reason`` then says "timeout" rather than "resource limit").
+
+    Examples
+    --------
+    >>> b = Budget(units=10_000_000)
+    >>> b.units, b.deadline is None, b.expired()
+    (10000000, True, False)
+    """
+
+    units: int | None = None
+    deadline: float | None = None
+    start: int | None = None
+
+    def opened(self, s: z3.Solver | z3.Optimize) -> Budget:
+        """The budget with its counter origin read from ``s`` (idempotent)."""
+        if self.units is None or self.start is not None:
+            return self
+        return Budget(self.units, self.deadline, rlimit_count(s))
+
+    def phase(self, s: z3.Solver | z3.Optimize, units: int | None = None,
+              seconds: float | None = None) -> Budget:
+        """A sub-budget opened now on ``s``'s context: at most ``units`` more resource units
+        and ``seconds`` more seconds, never beyond this budget."""
+        now = rlimit_count(s)
+        left = self.left(now)
+        u = units if left is None else (left if units is None else min(units, left))
+        d = self.deadline
+        if seconds is not None:
+            t = time.monotonic() + seconds
+            d = t if d is None else min(d, t)
+        return Budget(u, d, now)
+
+    def left(self, count: int) -> int | None:
+        if self.units is None:
+            return None
+        return self.units - (count - (count if self.start is None else self.start))
+
+    def expired(self, s: z3.Solver | z3.Optimize | None = None) -> bool:
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            return True
+        if s is not None and self.units is not None and self.start is not None:
+            left = self.left(rlimit_count(s))
+            return left is not None and left <= 0
+        return False
+
+    def arm(self, s: z3.Solver | z3.Optimize) -> bool:
+        """Set ``rlimit`` (the units left) and ``timeout`` (the wall clock left) on ``s``
+        before a check; False when nothing is left."""
+        if self.deadline is not None:
+            ms = int((self.deadline - time.monotonic()) * 1000)
+            if ms <= 0:
+                return False
+            s.set("timeout", ms)
+        if self.units is not None:
+            left = self.left(rlimit_count(s))
+            if left is not None and left <= 0:
+                return False
+            s.set("rlimit", max(1, left if left is not None else self.units))
+        return True
+
+
+def _check(s: z3.Solver, budget: Budget | None, *assumptions: z3.BoolRef) -> z3.CheckSatResult:
+    if budget is not None and not budget.arm(s):
+        return z3.unknown
     return s.check(*assumptions)
 
 
-def bmc(problem: Problem, max_depth: int, *, deadline: float | None = None,
+def bmc(problem: Problem, max_depth: int, *, budget: Budget | None = None,
         incremental: bool = True, start_depth: int = 0,
         stop: Callable[[], bool] | None = None) -> BMCOutcome:
     """Search for a target or error state at depths ``start_depth .. max_depth``.
 
-    ``stop`` is polled before each depth (another engine of a portfolio has concluded)."""
+    ``budget`` bounds the whole search (resource units spent in the problem's context, and
+    a wall-clock guard); ``stop`` is polled before each depth (another engine of a portfolio
+    has concluded)."""
     enc = problem.enc
     out = BMCOutcome("clear", -1)
     target = problem.target
@@ -216,7 +301,7 @@ def bmc(problem: Problem, max_depth: int, *, deadline: float | None = None,
     sc = enc.state_constraints()
 
     def fresh() -> tuple[z3.Solver, Unrolling, list[z3.BoolRef]]:
-        s = z3.Solver()
+        s = z3.Solver(ctx=problem.ctx)
         u = Unrolling(enc)
         return s, u, [u.init(), u.at(sc, 0)]
 
@@ -235,19 +320,19 @@ def bmc(problem: Problem, max_depth: int, *, deadline: float | None = None,
         if k < start_depth:
             continue
         if not incremental:
-            solver = z3.Solver()
+            solver = z3.Solver(ctx=problem.ctx)
             solver.add(*base)
-        lit_t = z3.Bool(f"bad_target@{k}")
-        lit_e = z3.Bool(f"bad_error@{k}")
+        lit_t = z3.Bool(f"bad_target@{k}", problem.ctx)
+        lit_e = z3.Bool(f"bad_error@{k}", problem.ctx)
         solver.add(z3.Implies(lit_t, unr.at(target, k)), z3.Implies(lit_e, unr.at(err, k)))
-        r = _check(solver, deadline, lit_t)
+        r = _check(solver, budget, lit_t)
         out.checks += 1
         if r == z3.unknown:
             out.kind, out.depth = "timeout", k - 1
             out.seconds_per_depth.append(time.monotonic() - t0)
             return out
         if r == z3.sat:
-            m = tidy(base, unr, solver.model(), k, [unr.at(target, k)], deadline)
+            m = tidy(base, unr, solver.model(), k, [unr.at(target, k)], budget)
             steps, params = extract_trace(unr, m, k)
             _replayed(enc, steps, params)
             out.kind, out.depth, out.trace, out.params = "target", k, steps, params
@@ -259,7 +344,7 @@ def bmc(problem: Problem, max_depth: int, *, deadline: float | None = None,
             out.seconds_per_depth.append(time.monotonic() - t0)
             return out
         if problem.errors:
-            r = _check(solver, deadline, lit_e)
+            r = _check(solver, budget, lit_e)
             out.checks += 1
             if r == z3.unknown:
                 out.kind, out.depth = "timeout", k - 1
@@ -282,7 +367,7 @@ def bmc(problem: Problem, max_depth: int, *, deadline: float | None = None,
 
 
 def fastest(problem: Problem, min_depth: int, max_depth: int, *,
-            deadline: float | None = None) -> tuple[list[TraceStep], dict[str, int], dict[str, Any]] | None:
+            budget: Budget | None = None) -> tuple[list[TraceStep], dict[str, int], dict[str, Any]] | None:
     """The trace of least total time among traces of ``min_depth .. max_depth`` steps.
 
     When the infimum is not attained (strict guards) the trace returned is within
@@ -299,13 +384,12 @@ def fastest(problem: Problem, min_depth: int, max_depth: int, *,
             cons += [unr.extend(), unr.at(sc, k)]
         if k < min_depth:
             continue
-        if deadline is not None and time.monotonic() > deadline:
+        if budget is not None and budget.expired():
             break
-        total = z3.Sum(*unr.ds[: k + 1]) if k >= 0 else z3.RealVal(0)
-        opt = z3.Optimize()
-        ms = _remaining(deadline)
-        if ms is not None:
-            opt.set("timeout", ms)
+        total = z3.Sum(*unr.ds[: k + 1])
+        opt = z3.Optimize(ctx=problem.ctx)
+        if budget is not None and not budget.arm(opt):
+            break
         no_err = [z3.Not(unr.at(problem.error(), i)) for i in range(k)]  # deeper than BMC went
         opt.add(*cons, *no_err, unr.at(problem.target, k))
         h = opt.minimize(total)
@@ -323,13 +407,14 @@ def fastest(problem: Problem, min_depth: int, max_depth: int, *,
             m = opt.model()
         else:
             # value is "c + k*epsilon": the infimum c is not attained; take a trace near it
-            inf = model_fraction(h.lower().arg(0) if z3.is_add(h.lower()) else z3.RealVal(0))
-            s = z3.Solver()
-            if ms is not None:
-                s.set("timeout", _remaining(deadline))
+            inf = model_fraction(h.lower().arg(0) if z3.is_add(h.lower())
+                                 else z3.RealVal(0, problem.ctx))
+            s = z3.Solver(ctx=problem.ctx)
+            if budget is not None and not budget.arm(s):
+                break
             delta = Fraction(1, 1000)
             s.add(*cons, *no_err, unr.at(problem.target, k),
-                  total <= z3.RealVal(str(inf + delta)))
+                  total <= z3.RealVal(str(inf + delta), problem.ctx))
             if s.check() != z3.sat:
                 continue
             m = s.model()

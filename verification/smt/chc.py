@@ -10,7 +10,8 @@ parameters, which are constants of a run) and three clauses::
 ``sat`` means the clauses have a solution: Spacer's interpretation of ``Inv`` is an inductive
 invariant that excludes every bad state (the certificate, re-checked by
 :mod:`verification.certificates` before anything is reported); ``unsat`` means a bad state is
-reachable (BMC then finds the trace); ``unknown`` is a timeout.
+reachable (BMC then finds the trace); ``unknown``: the budget ran out (a deterministic number
+of Z3 resource units, with a wall-clock guard; see :class:`verification.smt.bmc.Budget`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 
 import z3
 
-from .bmc import Problem
+from .bmc import Budget, Problem
 
 __all__ = ["CHCJob", "CHCOutcome", "chc", "horn_clauses"]
 
@@ -40,7 +41,8 @@ def horn_clauses(problem: Problem) -> tuple[z3.FuncDeclRef, list[z3.BoolRef], li
     params = list(enc.param_vars.values())
     args = cur.all() + params
     args2 = nxt.all() + params
-    inv = z3.Function("Inv", *[a.sort() for a in args], z3.BoolSort())
+    ctx = problem.ctx
+    inv = z3.Function("Inv", *[a.sort() for a in args], z3.BoolSort(ctx))
     init = enc.init(cur, enc.d0)
     T = enc.trans()
     bad = problem.bad()
@@ -48,14 +50,14 @@ def horn_clauses(problem: Problem) -> tuple[z3.FuncDeclRef, list[z3.BoolRef], li
     c1 = z3.ForAll(args + [enc.d0], z3.Implies(init, inv(*args)))
     pc = enc.param_constraints()
     c2 = z3.ForAll(allv, z3.Implies(z3.And(inv(*args), T, *pc), inv(*args2)))
-    c3 = z3.ForAll(args, z3.Implies(z3.And(inv(*args), bad), z3.BoolVal(False)))
+    c3 = z3.ForAll(args, z3.Implies(z3.And(inv(*args), bad), z3.BoolVal(False, ctx)))
     return inv, [c1, c2, c3], args
 
 
-def chc(problem: Problem, *, deadline: float | None = None) -> CHCOutcome:
-    """Run Spacer on the Horn clauses of ``problem`` until ``deadline``."""
+def chc(problem: Problem, *, budget: Budget | None = None) -> CHCOutcome:
+    """Run Spacer on the Horn clauses of ``problem`` within ``budget``."""
     job = CHCJob(problem)
-    job.run(deadline)
+    job.run(budget)
     return job.outcome()
 
 
@@ -63,8 +65,9 @@ class CHCJob:
     """Spacer on a private :class:`z3.Context`, so that it can run in a thread next to BMC.
 
     The clauses are translated into the private context on construction (in the calling
-    thread); :meth:`run` touches only that context; :meth:`outcome` translates the invariant
-    back (call it in the thread that owns the problem's context, after :meth:`run`).
+    thread); :meth:`run` touches only that context; :attr:`result` is the answer in that
+    context (safe to read from any thread after :meth:`run`); :meth:`outcome` translates the
+    invariant back (call it in the thread that owns the problem's context, after :meth:`run`).
     """
 
     def __init__(self, problem: Problem):
@@ -73,34 +76,38 @@ class CHCJob:
         self.inv = inv.translate(self.ctx)
         self.args = [a.translate(self.ctx) for a in args]
         self.clauses = [c.translate(self.ctx) for c in clauses]
-        self.home = args[0].ctx if args else z3.main_ctx()
-        self._result: tuple[str, z3.BoolRef | None, float, str | None] = ("unknown", None, 0.0,
-                                                                         "not run")
+        self.home = problem.ctx
+        #: ``(kind, invariant in the job's context or None, seconds, reason)``.
+        self.result: tuple[str, z3.BoolRef | None, float, str | None] = ("unknown", None, 0.0,
+                                                                        "not run")
 
-    def run(self, deadline: float | None) -> None:
+    def run(self, budget: Budget | None) -> None:
+        """Solve (in the job's private context: its resource counter starts at zero, so
+        ``budget.units`` are counted from here; the budget's origin is ignored)."""
         t0 = time.monotonic()
         s = z3.SolverFor("HORN", ctx=self.ctx)
-        if deadline is not None:
-            s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
+        if budget is not None and not Budget(budget.units, budget.deadline).arm(s):
+            self.result = ("unknown", None, 0.0, "budget exhausted before the start")
+            return
         s.add(*self.clauses)
         try:
             r = s.check()
         except z3.Z3Exception as exc:  # interrupted
-            self._result = ("unknown", None, time.monotonic() - t0, str(exc))
+            self.result = ("unknown", None, time.monotonic() - t0, str(exc))
             return
         dt = time.monotonic() - t0
         if r == z3.sat:
             f = s.model().eval(self.inv(*self.args), model_completion=False)
-            self._result = ("safe", f, dt, None)
+            self.result = ("safe", f, dt, None)
         elif r == z3.unsat:
-            self._result = ("unsafe", None, dt, None)
+            self.result = ("unsafe", None, dt, None)
         else:
-            self._result = ("unknown", None, dt, s.reason_unknown())
+            self.result = ("unknown", None, dt, s.reason_unknown())
 
     def interrupt(self) -> None:
         self.ctx.interrupt()
 
     def outcome(self) -> CHCOutcome:
-        kind, f, dt, why = self._result
+        kind, f, dt, why = self.result
         inv = f.translate(self.home) if f is not None else None
         return CHCOutcome(kind, inv, dt, why)

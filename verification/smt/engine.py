@@ -14,7 +14,7 @@ from tafsm.errors import ModelError, TafsmError
 from tafsm.ir import Network, Query
 from verification.evidence import BOUNDED, PROVED, UNKNOWN, VIOLATED, Result
 
-from .bmc import BMCOutcome, Problem, Unrolling, bmc
+from .bmc import BMCOutcome, Budget, Problem, Unrolling, bmc, rlimit_count
 from .bmc import fastest as fastest_trace
 from .chc import CHCJob, chc, horn_clauses
 from .encode import FN_MAX_UNROLL, Encoding, EncodingLimit, validate_params
@@ -23,8 +23,10 @@ from .smtlib import formula_to_smt2, script
 
 __all__ = [
     "DEFAULT_DEPTH",
+    "DEFAULT_RLIMIT",
     "DEFAULT_TIME_LIMIT",
     "ENGINES",
+    "SMTUsageError",
     "build_problem",
     "check",
     "check_all",
@@ -36,30 +38,54 @@ __all__ = [
 
 ENGINES = ("auto", "bmc", "kind", "chc")
 DEFAULT_DEPTH = 40
+#: Z3 resource units of one query (deterministic; about 15 s of this project's 2-core
+#: development machine, which measured 3-5 million units per second on the VTXO catalogue).
+DEFAULT_RLIMIT = 60_000_000
+#: Wall-clock guard of one query, seconds (the resource units normally run out first).
 DEFAULT_TIME_LIMIT = 30.0
 CERT_FORMAT = "tafsm-smt-certificate/1"
 
+#: Shares of the resource units of ``engine="auto"``: shallow BMC, then k-induction (A[]) or
+#: the untimed-lemma induction (E<>); Spacer and deep BMC share what is left.
+AUTO_SHARES = {"shallow": 0.25, "kind": 0.3, "untimed": 0.15}
 
-class Unsupported(Exception):
-    pass
+
+class SMTUsageError(ModelError):
+    """A call of the SMT engine with a bad argument (unknown engine or SMT-LIB form, a value
+    that is not a query)."""
+
+
+class Unsupported(TafsmError):
+    """The query is outside what the SMT engine decides (reported as UNKNOWN)."""
+
+
+_CONTEXT_LOCK = threading.RLock()  # synth nests checks
 
 
 @contextmanager
 def fresh_context() -> Iterator[None]:
     """Run with a brand-new default Z3 context, restored afterwards.
 
-    Z3's answers (models, Spacer's invariants) depend on the history of the context they are
-    computed in; a fresh context per call makes every answer a function of its inputs only
-    (principle 4: deterministic and reproducible), whatever was checked before in the process.
-    Results hold only Python data, so nothing refers to the temporary context afterwards.
-    Not for concurrent use with other threads that rely on Z3's default context.
+    Z3's answers (models, Spacer's invariants) and its resource counter depend on the history
+    of the context they are computed in; a fresh context per call makes every answer a
+    function of its inputs only (principle 4: deterministic and reproducible), whatever was
+    checked before in the process.  Results hold only Python data, so nothing refers to the
+    temporary context afterwards.  Calls from several threads are serialised by a lock; other
+    threads that use Z3's default context meanwhile would see the temporary one.
+
+    This swaps z3's module-level default context because :class:`verification.smt.encode.
+    Encoding` builds its terms in the default context (it takes no ``ctx``); the solvers of
+    this package take the context of the problem's terms, and :class:`~verification.smt.chc.
+    CHCJob` runs in a private :class:`z3.Context`.  Once the encoding accepts ``ctx=``, this
+    becomes ``Encoding(..., ctx=z3.Context())`` and the swap goes.
     """
-    old = z3.z3._main_ctx
-    z3.z3._main_ctx = None
-    try:
-        yield
-    finally:
-        z3.z3._main_ctx = old
+    with _CONTEXT_LOCK:
+        old = z3.z3._main_ctx
+        z3.z3._main_ctx = None
+        try:
+            yield
+        finally:
+            z3.z3._main_ctx = old
 
 
 def parse(network: Network, query: Any) -> tuple[str, Any, Query | None]:
@@ -75,7 +101,8 @@ def parse(network: Network, query: Any) -> tuple[str, Any, Query | None]:
         return str(query), query, None
     text = query.formula if isinstance(query, Query) else query
     if not isinstance(text, str):
-        raise TypeError(f"a query is text, a catalogue Query or a parsed query, not {query!r}")
+        raise SMTUsageError(f"a query is text, a catalogue Query or a parsed query, not "
+                            f"{query!r}", "smt check")
     return text, Q.parse_query(text, network), entry
 
 
@@ -159,6 +186,7 @@ def check(
     depth: int = DEFAULT_DEPTH,
     engine: str = "auto",
     time_limit: float = DEFAULT_TIME_LIMIT,
+    rlimit: int | None = DEFAULT_RLIMIT,
     fastest: bool = False,
     incremental: bool = True,
     param_ranges: Mapping[str, tuple[int, int]] | None = None,
@@ -182,7 +210,12 @@ def check(
         ``chc``: Spacer, then BMC for the trace when a bad state is reachable;
         ``auto``: shallow BMC, k-induction, Spacer, deep BMC, within ``time_limit``.
     time_limit : float
-        Wall-clock budget in seconds.
+        Wall-clock guard in seconds (an outer limit: the answer then depends on the machine's
+        speed, and ``reason`` says so).
+    rlimit : int or None
+        The deterministic budget: Z3 resource units for the whole query (None: unlimited).
+        Every phase of the search and every answer that runs out of them is the same on every
+        machine.
     fastest : bool
         Replace the shortest trace by one of least total time (``z3.Optimize``) among traces of
         up to ``depth`` steps.
@@ -200,22 +233,25 @@ def check(
         unreachability), BOUNDED(k) or UNKNOWN.
     """
     if engine not in ENGINES:
-        raise ValueError(f"unknown smt engine {engine!r} (choose from {', '.join(ENGINES)})")
+        raise SMTUsageError(f"unknown smt engine {engine!r} (choose from {', '.join(ENGINES)})",
+                            "smt check")
     with fresh_context():
-        return _check(network, query, params, depth, engine, time_limit, fastest, incremental,
-                      param_ranges, max_k)
+        return _check(network, query, params, depth, engine, time_limit, rlimit, fastest,
+                      incremental, param_ranges, max_k)
 
 
 def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth: int,
-           engine: str, time_limit: float, fastest: bool, incremental: bool,
-           param_ranges: Mapping[str, tuple[int, int]] | None, max_k: int) -> Result:
+           engine: str, time_limit: float, rlimit: int | None, fastest: bool,
+           incremental: bool, param_ranges: Mapping[str, tuple[int, int]] | None,
+           max_k: int) -> Result:
     t_start = time.monotonic()
     deadline = t_start + time_limit
     text, ast, entry = parse(network, query)
     fixed = dict(params or {})
     validate_params(network, fixed, param_ranges)  # usage errors raise
     options: dict[str, Any] = {"engine": engine, "depth": depth, "time_limit": time_limit,
-                               "fastest": fastest, "incremental": incremental,
+                               "rlimit": rlimit, "fastest": fastest,
+                               "incremental": incremental,
                                "params": dict(sorted(fixed.items()))}
     stats: dict[str, Any] = {}
     try:
@@ -231,18 +267,24 @@ def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth
         return _result(text, entry, network, UNKNOWN, options=options,
                        reason=f"cannot encode: {exc}")
     stats["schemas"] = len(enc.schemas)
-    r = _run(problem, ast, text, entry, network, depth, engine, deadline, fastest, incremental,
-             max_k, options, stats)
+    probe = z3.Solver(ctx=problem.target.ctx)  # reads the context's resource counter
+    budget = Budget(rlimit, deadline).opened(probe)
+    r = _run(problem, ast, text, entry, network, depth, engine, budget, probe, fastest,
+             incremental, max_k, options, stats)
     r.stats["seconds"] = round(time.monotonic() - t_start, 4)
+    r.stats["rlimit_used"] = rlimit_count(probe) - (budget.start or 0)
     return r
 
 
 def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Network, depth: int,
-         engine: str, deadline: float, fastest: bool, incremental: bool, max_k: int,
-         options: dict[str, Any], stats: dict[str, Any]) -> Result:
+         engine: str, budget: Budget, probe: z3.Solver, fastest: bool, incremental: bool,
+         max_k: int, options: dict[str, Any], stats: dict[str, Any]) -> Result:
     reach = problem.kind == "E<>"
-    total = max(deadline - time.monotonic(), 0.001)
     cleared = -1  # deepest depth known to be free of bad states
+
+    def share(name: str) -> Budget:
+        units = None if budget.units is None else int(AUTO_SHARES[name] * budget.units)
+        return budget.phase(probe, units)
 
     def found(o: BMCOutcome, how: str) -> Result:
         if o.kind == "error":
@@ -261,7 +303,7 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
                            bound=o.depth - 1 if o.depth > 0 else None, reason=reason)
         trace, params = o.trace, o.params
         if fastest:
-            ft = fastest_trace(problem, o.depth, depth, deadline=deadline)
+            ft = fastest_trace(problem, o.depth, depth, budget=budget)
             if ft is not None:
                 trace, params, info = ft
                 stats["fastest"] = info
@@ -281,14 +323,14 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
         return _result(text, entry, network, status, holds=not reach, options=options,
                        stats=stats, certificate=cert)
 
-    def run_bmc(lo: int, hi: int, until: float, stop: Any = None) -> BMCOutcome:
-        o = bmc(problem, hi, deadline=until, incremental=incremental, start_depth=lo, stop=stop)
+    def run_bmc(lo: int, hi: int, until: Budget, stop: Any = None) -> BMCOutcome:
+        o = bmc(problem, hi, budget=until, incremental=incremental, start_depth=lo, stop=stop)
         stats.setdefault("bmc_seconds_per_depth", []).extend(round(x, 4) for x in o.seconds_per_depth)
         stats["bmc_checks"] = stats.get("bmc_checks", 0) + o.checks
         return o
 
-    def proof_kind(until: float, stop: Any = None) -> Result | None:
-        o = kinduction(problem, max_k, deadline=until, stop=stop)
+    def proof_kind(until: Budget, stop: Any = None) -> Result | None:
+        o = kinduction(problem, max_k, budget=until, stop=stop)
         stats["kind"] = {"result": o.kind, "k": o.k, "seconds": round(o.seconds, 4),
                          "lemmas": len(o.lemmas or []), "reason": o.reason}
         if o.kind != "proved":
@@ -298,18 +340,18 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
             return proved(inv, "kind", "inductive-invariant", 1)
         return proved(o.invariant, "kind", "k-inductive", o.k)
 
-    def proof_untimed(until: float) -> Result | None:
+    def proof_untimed(until: Budget) -> Result | None:
         """1-induction with the untimed-reachability lemma only (cheap; see induction.py)."""
         t0 = now()
-        o = untimed_induction(problem, deadline=until)
+        o = untimed_induction(problem, budget=until)
         stats["untimed"] = {"result": "proved" if o is not None else "failed",
                             "seconds": round(now() - t0, 4)}
         if o is None:
             return None
         return proved(z3.And(o.invariant, z3.Not(problem.bad())), "kind", "inductive-invariant", 1)
 
-    def proof_chc(until: float) -> tuple[Result | None, str]:
-        o = chc(problem, deadline=until)
+    def proof_chc(until: Budget) -> tuple[Result | None, str]:
+        o = chc(problem, budget=until)
         stats["chc"] = {"result": o.kind, "seconds": round(o.seconds, 4), "reason": o.reason}
         if o.kind == "safe":
             return proved(o.invariant, "chc"), "safe"
@@ -317,13 +359,18 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
 
     def exhausted(o: BMCOutcome) -> Result | None:
         """BMC saw every reachable state: an ``exhaustive`` (bounded-completeness) certificate."""
-        r = proved(z3.BoolVal(True), "bmc", "exhaustive", o.depth)
+        r = proved(z3.BoolVal(True, problem.ctx), "bmc", "exhaustive", o.depth)
         if r is not None:
             r.stats["exhausted_at"] = o.depth
         return r
 
     def inconclusive() -> Result:
-        reason = "no proof within the budget" if cleared >= 0 else "timeout before depth 0"
+        reason = "no proof within the budget" if cleared >= 0 else "budget exhausted before depth 0"
+        if budget.deadline is not None and time.monotonic() > budget.deadline:
+            reason += (" (the wall-clock guard time_limit ran out before the resource units: "
+                       "this answer depends on the machine's speed)")
+        elif budget.units is not None:
+            reason += f" (rlimit {budget.units} resource units)"
         if stats.get("recheck_failures"):
             reason += "; certificate re-check failed: " + "; ".join(stats["recheck_failures"])
         if cleared >= 0:
@@ -335,7 +382,7 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
         """BMC to depth ``k``: a found trace or an exhaustion proof, else record how deep it
         cleared and return None."""
         nonlocal cleared
-        o = run_bmc(0, k, deadline)
+        o = run_bmc(0, k, budget.phase(probe))
         if o.kind in ("target", "error"):
             return found(o, how)
         if o.kind == "exhausted":
@@ -350,13 +397,14 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
     if engine == "bmc":
         return bmc_phase(depth, "bmc") or inconclusive()
     if engine == "kind":
-        return bmc_phase(min(depth, max_k), "bmc") or proof_kind(deadline) or inconclusive()
+        return (bmc_phase(min(depth, max_k), "bmc") or proof_kind(budget.phase(probe))
+                or inconclusive())
     if engine == "chc":
-        r, _how = proof_chc(deadline)
+        r, _how = proof_chc(budget.phase(probe))
         return r or bmc_phase(depth, "chc+bmc") or inconclusive()
     # auto
     shallow = min(depth, 8)
-    o = run_bmc(0, shallow, now() + 0.25 * total)
+    o = run_bmc(0, shallow, share("shallow"))
     if o.kind in ("target", "error"):
         return found(o, "bmc")
     if o.kind == "exhausted":
@@ -369,15 +417,15 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
     if o.kind == "clear":
         # Determinism: engines run in parallel only when their outcomes exclude each other
         # (deep BMC finds a bad state / Spacer proves there is none), so the answer and its
-        # evidence do not depend on which thread is faster (only on timeouts).
+        # evidence do not depend on which thread is faster (only on the wall-clock guard).
         # A[]: k-induction first (here), then Spacer in a thread || deep BMC here;
         # E<>: Spacer in a thread || deep BMC here, then k-induction with the time left.
         if not reach:
-            r = proof_kind(min(deadline, now() + 0.3 * total))
+            r = proof_kind(share("kind"))
             if r is not None:
                 return r
         else:
-            r = proof_untimed(min(deadline, now() + 0.15 * total))
+            r = proof_untimed(share("untimed"))
             if r is not None:
                 return r
         job = CHCJob(problem)
@@ -388,11 +436,12 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
         ranges_ = {n: problem.enc.param_ranges[n] for n in problem.enc.symbolic_params}
         chc_stats: dict[str, Any] = {}
         chc_cert: list[dict[str, Any]] = []
+        rest = budget.phase(probe)  # what is left: Spacer (own context) and deep BMC each
 
         def spacer() -> None:  # touches only the job's context and the checker's own
-            job.run(deadline)
-            f = job._result[1]
-            if job._result[0] == "safe" and f is not None:
+            job.run(rest)
+            f = job.result[1]
+            if job.result[0] == "safe" and f is not None:
                 cert = dict(base, invariant=formula_to_smt2(f, voc))
                 if _recheck(network, fixed_, ranges_, cert, ast, chc_stats):
                     chc_cert.append(cert)
@@ -402,7 +451,7 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
         th.start()
         o = BMCOutcome("clear", cleared)
         if cleared < depth:
-            o = run_bmc(cleared + 1, depth, deadline, stop=done.is_set)
+            o = run_bmc(cleared + 1, depth, rest, stop=done.is_set)
             if o.kind in ("target", "error"):
                 job.interrupt()
             elif o.kind == "exhausted":  # both this and Spacer may prove: Spacer first
@@ -410,7 +459,7 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
             else:
                 cleared = max(cleared, o.depth)
         th.join()
-        kind_, _f, secs, why = job._result
+        kind_, _f, secs, why = job.result
         stats["chc"] = {"result": kind_, "seconds": round(secs, 4), "reason": why}
         if "recheck_seconds" in chc_stats:
             stats["recheck_seconds"] = round(stats.get("recheck_seconds", 0.0)
@@ -429,8 +478,8 @@ def _run(problem: Problem, ast: Any, text: str, entry: Query | None, network: Ne
             if r is not None:
                 return r
         stats["chc_says_reachable"] = kind_ == "unsafe"
-        if reach and kind_ != "unsafe" and now() < deadline:
-            r = proof_kind(deadline)
+        if reach and kind_ != "unsafe" and not budget.expired(probe):
+            r = proof_kind(budget.phase(probe))
             if r is not None:
                 return r
     return inconclusive()
@@ -500,7 +549,7 @@ def _to_smtlib(network: Network, query: Any, params: Mapping[str, int] | None, d
         unr = Unrolling(enc)
         sc = enc.state_constraints()
         cons = [unr.init(), unr.at(sc, 0)]
-        taken = [z3.Bool(f"step@{i}") for i in range(depth + 1)]  # step i is part of the path
+        taken = [z3.Bool(f"step@{i}", problem.ctx) for i in range(depth + 1)]  # step i is part of the path
         for i in range(1, depth + 1):
             t_i = unr.extend()
             cons.append(z3.Implies(taken[i], z3.And(t_i, unr.at(sc, i))))
@@ -522,4 +571,4 @@ def _to_smtlib(network: Network, query: Any, params: Mapping[str, int] | None, d
         lines += [f"(assert {c.sexpr()})" for c in clauses]
         lines += ["(check-sat)", "(exit)"]
         return "\n".join(lines) + "\n"
-    raise ValueError(f"unknown SMT-LIB form {form!r} (bmc or chc)")
+    raise SMTUsageError(f"unknown SMT-LIB form {form!r} (bmc or chc)", "smt export")

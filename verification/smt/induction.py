@@ -30,12 +30,17 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import z3
 
+from tafsm.errors import SemanticsError
 from tafsm.expr import ClockConstraint
+from tafsm.semantics import DState, UntimedSemantics
+from verification.algorithms import ExactStore, reach
+from verification.algorithms.reach import StateLimitExceeded
 
-from .bmc import Problem, Unrolling, _check
+from .bmc import Budget, Problem, Unrolling, _check
 from .encode import Encoding
 
 __all__ = ["UNTIMED_LIMIT", "KindOutcome", "candidate_lemmas", "houdini", "kinduction",
@@ -60,25 +65,14 @@ def untimed_reach_lemma(enc: Encoding, limit: int = UNTIMED_LIMIT) -> z3.BoolRef
     parameter is symbolic, the abstraction raises, or it has more than ``limit`` states)."""
     if enc.symbolic_params:
         return None
-    sysm = enc.system
-    start = sysm.initial()
-    seen = {start}
-    todo = [start]
-    while todo:
-        st = todo.pop()
-        try:
-            joints = sysm.transitions(st)
-        except Exception:  # an error state of the abstraction: no lemma
-            return None
-        for j in joints:
-            if j.error is not None:  # taking it raises: an error state, not a discrete successor
-                continue
-            t = j.target
-            if t not in seen:
-                if len(seen) >= limit:
-                    return None
-                seen.add(t)
-                todo.append(t)
+    store: ExactStore[DState, Any] = ExactStore(limit=limit)
+    try:
+        reach(UntimedSemantics(enc.system), store, order="dfs", stop=False)
+    except StateLimitExceeded:
+        return None
+    except SemanticsError:  # the abstraction raises in a reachable state: no lemma
+        return None
+    seen = store.states
     s = enc.cur
     by_locs: dict[tuple[int, ...], list[tuple[int, ...]]] = {}
     for locs, vals in sorted(seen):
@@ -87,23 +81,26 @@ def untimed_reach_lemma(enc: Encoding, limit: int = UNTIMED_LIMIT) -> z3.BoolRef
     for locs, vs in by_locs.items():
         at = [s.L[i] == li for i, li in enumerate(locs)]
         cells = z3.Or(*[z3.And(*[s.V[k] == v for k, v in enumerate(vals)]) if vals
-                        else z3.BoolVal(True) for vals in vs])
+                        else z3.BoolVal(True, enc.tr.ctx) for vals in vs])
         disj.append(z3.And(*at, cells) if at else cells)
     return z3.Or(*disj)
 
 
 def candidate_lemmas(enc: Encoding) -> list[z3.BoolRef]:
+    """The Houdini candidates of the module docstring, over the current-state variables."""
     s = enc.cur
     sysm = enc.system
+    ctx = enc.tr.ctx
     out: list[z3.BoolRef] = []
     reach = untimed_reach_lemma(enc)
     if reach is not None:
         out.append(reach)
     inv, _ = enc.invariant(s.L, s.V, s.X)
     if not (inv is True):
-        out.append(inv if isinstance(inv, z3.BoolRef) else z3.BoolVal(bool(inv)))
+        out.append(inv if isinstance(inv, z3.BoolRef) else z3.BoolVal(bool(inv), ctx))
     # bounds compared with each clock, as terms over the current cells
-    bounds: dict[int, list[z3.ArithRef]] = {c: [z3.RealVal(0)] for c in range(1, enc.nclocks + 1)}
+    bounds: dict[int, list[z3.ArithRef]] = {c: [z3.RealVal(0, ctx)]
+                                           for c in range(1, enc.nclocks + 1)}
     seen: dict[int, set[str]] = {c: {"0"} for c in bounds}
     for p in sysm.processes:
         sc = enc.proc_scope[p.index]
@@ -116,7 +113,7 @@ def candidate_lemmas(enc: Encoding) -> list[z3.BoolRef]:
             b, df, _ = enc.int_expr(a.bound, sc, s.V)
             if df is not True:
                 continue
-            rb = z3.RealVal(b) if isinstance(b, int) else z3.ToReal(b)
+            rb = z3.RealVal(b, ctx) if isinstance(b, int) else z3.ToReal(b)
             k = str(rb)
             if k not in seen[xi]:
                 seen[xi].add(k)
@@ -146,21 +143,21 @@ def candidate_lemmas(enc: Encoding) -> list[z3.BoolRef]:
 
 
 def houdini(problem: Problem, candidates: list[z3.BoolRef], *,
-            deadline: float | None = None,
+            budget: Budget | None = None,
             stop: Callable[[], bool] | None = None) -> list[z3.BoolRef] | None:
     """The largest subset H of ``candidates`` true initially and inductive relative to
-    ``~Bad`` (None on timeout)."""
+    ``~Bad`` (None when the budget runs out)."""
     enc = problem.enc
     good = z3.Not(problem.bad())
     tinv = enc.state_constraints()
     cands = list(candidates)
     # initiation
-    s = z3.Solver()
+    s = z3.Solver(ctx=problem.ctx)
     s.add(enc.init(enc.cur, enc.d0))
     while cands:
         if stop is not None and stop():
             return None
-        r = _check(s, deadline, z3.Not(z3.And(*cands)))
+        r = _check(s, budget, z3.Not(z3.And(*cands)))
         if r == z3.unknown:
             return None
         if r == z3.unsat:
@@ -171,15 +168,15 @@ def houdini(problem: Problem, candidates: list[z3.BoolRef], *,
     T = enc.trans()
     nxt = [enc.rename(c, [(enc.cur, enc.nxt)]) for c in cands]
     alive = list(range(len(cands)))
-    s = z3.Solver()
+    s = z3.Solver(ctx=problem.ctx)
     s.add(T, good, tinv, *enc.param_constraints())
-    lits = [z3.Bool(f"h{i}") for i in range(len(cands))]
+    lits = [z3.Bool(f"h{i}", problem.ctx) for i in range(len(cands))]
     for i, c in enumerate(cands):
         s.add(z3.Implies(lits[i], c))
     while alive:
         if stop is not None and stop():
             return None
-        r = _check(s, deadline, *[lits[i] for i in alive], z3.Not(z3.And(*[nxt[i] for i in alive])))
+        r = _check(s, budget, *[lits[i] for i in alive], z3.Not(z3.And(*[nxt[i] for i in alive])))
         if r == z3.unknown:
             return None
         if r == z3.unsat:
@@ -189,7 +186,7 @@ def houdini(problem: Problem, candidates: list[z3.BoolRef], *,
     return [cands[i] for i in alive]
 
 
-def untimed_induction(problem: Problem, *, deadline: float | None = None,
+def untimed_induction(problem: Problem, *, budget: Budget | None = None,
                       stop: Callable[[], bool] | None = None) -> KindOutcome | None:
     """1-induction with the untimed-reachability lemma and the location invariants only: a
     cheap first attempt that decides properties of the discrete state (None: not enough)."""
@@ -199,50 +196,50 @@ def untimed_induction(problem: Problem, *, deadline: float | None = None,
         return None
     inv, _ = enc.invariant(enc.cur.L, enc.cur.V, enc.cur.X)
     cands = [reach] + ([inv] if isinstance(inv, z3.BoolRef) else [])
-    h = houdini(problem, cands, deadline=deadline, stop=stop)
+    h = houdini(problem, cands, budget=budget, stop=stop)
     if not h or not any(c.eq(reach) for c in h):
         return None
     H = z3.And(*h)
     Q = z3.And(H, enc.state_constraints(), z3.Not(problem.bad()))
-    s = z3.Solver()
+    s = z3.Solver(ctx=problem.ctx)
     s.add(*enc.param_constraints())
-    base = z3.Solver()
+    base = z3.Solver(ctx=problem.ctx)
     base.add(enc.init(enc.cur, enc.d0), *enc.param_constraints(), z3.Not(Q))
-    if _check(base, deadline) != z3.unsat:
+    if _check(base, budget) != z3.unsat:
         return None
     s.add(Q, enc.trans(), z3.Not(enc.rename(Q, [(enc.cur, enc.nxt)])))
-    if _check(s, deadline) != z3.unsat:
+    if _check(s, budget) != z3.unsat:
         return None
     return KindOutcome("proved", 1, h, H)
 
 
-def kinduction(problem: Problem, max_k: int, *, deadline: float | None = None,
+def kinduction(problem: Problem, max_k: int, *, budget: Budget | None = None,
                use_houdini: bool = True, stop: Callable[[], bool] | None = None) -> KindOutcome:
     """Prove ``~Bad`` by k-induction (k <= max_k) strengthened with Houdini lemmas."""
     t0 = time.monotonic()
     enc = problem.enc
     lemmas: list[z3.BoolRef] = []
     if use_houdini:
-        quick = untimed_induction(problem, deadline=deadline, stop=stop)
+        quick = untimed_induction(problem, budget=budget, stop=stop)
         if quick is not None:
             quick.seconds = time.monotonic() - t0
             return quick
-        h = houdini(problem, candidate_lemmas(enc), deadline=deadline, stop=stop)
+        h = houdini(problem, candidate_lemmas(enc), budget=budget, stop=stop)
         if h is None:
-            return KindOutcome("unknown", reason="timeout or stopped in Houdini",
+            return KindOutcome("unknown", reason="budget exhausted or stopped in Houdini",
                                seconds=time.monotonic() - t0)
         lemmas = h
     else:
         inv, _ = enc.invariant(enc.cur.L, enc.cur.V, enc.cur.X)
         if isinstance(inv, z3.BoolRef):
             lemmas = [inv]
-    H = z3.And(*lemmas) if lemmas else z3.BoolVal(True)
+    H = z3.And(*lemmas) if lemmas else z3.BoolVal(True, problem.ctx)
     Q = z3.And(H, enc.state_constraints(), z3.Not(problem.bad()))
     # step case for growing k on one solver: Q(s_0..s_{k-1}), T chain, ~Q(s_k)
     unr = Unrolling(enc, prefix="k")
-    step = z3.Solver()
+    step = z3.Solver(ctx=problem.ctx)
     step.add(*enc.param_constraints())
-    base = z3.Solver()
+    base = z3.Solver(ctx=problem.ctx)
     ubase = Unrolling(enc, prefix="b")
     base.add(ubase.init(), *enc.param_constraints())
     for k in range(1, max_k + 1):
@@ -252,17 +249,17 @@ def kinduction(problem: Problem, max_k: int, *, deadline: float | None = None,
         # base case: Q on states 0..k-1 of every initial path
         if k > 1:
             base.add(ubase.extend())
-        r = _check(base, deadline, z3.Not(ubase.at(Q, k - 1)))
+        r = _check(base, budget, z3.Not(ubase.at(Q, k - 1)))
         if r == z3.unknown:
-            return KindOutcome("unknown", k, lemmas, reason="timeout (base case)",
+            return KindOutcome("unknown", k, lemmas, reason="budget exhausted (base case)",
                                seconds=time.monotonic() - t0)
         if r == z3.sat:
             return KindOutcome("failed", k, lemmas, reason=f"base case fails at depth {k - 1}",
                                seconds=time.monotonic() - t0)
         step.add(unr.at(Q, k - 1), unr.extend())
-        r = _check(step, deadline, z3.Not(unr.at(Q, k)))
+        r = _check(step, budget, z3.Not(unr.at(Q, k)))
         if r == z3.unknown:
-            return KindOutcome("unknown", k, lemmas, reason="timeout (step case)",
+            return KindOutcome("unknown", k, lemmas, reason="budget exhausted (step case)",
                                seconds=time.monotonic() - t0)
         if r == z3.unsat:
             return KindOutcome("proved", k, lemmas, H, seconds=time.monotonic() - t0)

@@ -45,11 +45,14 @@ from verification.evidence import PROVED, VIOLATED, TraceStep
 
 from .bmc import Problem, Unrolling, _replayed, extract_trace
 from .encode import Encoding
-from .engine import build_problem, check, fresh_context, parse
+from .engine import DEFAULT_RLIMIT, SMTUsageError, build_problem, check, fresh_context, parse
 
-__all__ = ["SynthResult", "params_flow_into_data", "synth"]
+__all__ = ["BOX_RLIMIT", "SynthResult", "params_flow_into_data", "synth"]
 
 Box = tuple[tuple[int, int], ...]
+
+#: Resource units of the optimisation that grows a counterexample's box (deterministic).
+BOX_RLIMIT = 40_000_000
 
 
 @dataclass
@@ -242,7 +245,7 @@ class _PathGen:
         self.depth = depth
 
     def model_at(self, values: Sequence[int]) -> z3.ModelRef | None:
-        s = z3.Solver()
+        s = z3.Solver(ctx=self.problem.ctx)
         s.add(*self.cons)
         s.add(*[self.enc.param_vars[n] == v for n, v in zip(self.names, values)])
         return s.model() if s.check() == z3.sat else None
@@ -266,17 +269,18 @@ class _PathGen:
                             else lhs > rhs)
             else:
                 lits.append(z3.Not(a))
-        return z3.And(*lits) if lits else z3.BoolVal(True)
+        return z3.And(*lits) if lits else z3.BoolVal(True, self.problem.ctx)
 
     def box(self, m: z3.ModelRef, within: Box) -> Box | None:
         cube = self.cube(m)
         pv = [self.enc.param_vars[n] for n in self.names]
         d = len(pv)
         free = [c for c in _consts(cube) if not any(c.eq(p) for p in pv)]
-        lo = [z3.Int(f"box.lo{i}") for i in range(d)]
-        hi = [z3.Int(f"box.hi{i}") for i in range(d)]
-        opt = z3.Optimize()
-        opt.set("timeout", 20000)
+        ctx = self.problem.ctx
+        lo = [z3.Int(f"box.lo{i}", ctx) for i in range(d)]
+        hi = [z3.Int(f"box.hi{i}", ctx) for i in range(d)]
+        opt = z3.Optimize(ctx=ctx)
+        opt.set("rlimit", BOX_RLIMIT)
         for i in range(d):
             opt.add(lo[i] >= within[i][0], hi[i] <= within[i][1], lo[i] <= hi[i])
         corners = [[(lo if (bits >> i) & 1 == 0 else hi)[i] for i in range(d)]
@@ -335,6 +339,7 @@ def synth(
     *,
     time_limit: float = 120.0,
     check_time_limit: float = 20.0,
+    check_rlimit: int | None = DEFAULT_RLIMIT,
     depth: int = 40,
     max_boxes: int = 64,
 ) -> SynthResult | list[SynthResult]:
@@ -351,9 +356,20 @@ def synth(
         Values of other parameters; parameters neither fixed nor synthesised are universally
         quantified (see :class:`SynthResult`).
     time_limit : float
-        Overall budget in seconds (boxes left over are reported ``unknown``).
+        Overall wall-clock guard in seconds (boxes left over are reported ``unknown``).
     check_time_limit : float
-        Budget of each proof / counterexample search.
+        Wall-clock guard of each proof / counterexample search.
+    check_rlimit : int or None
+        The deterministic budget of each search, in Z3 resource units (see
+        :func:`verification.smt.check`); with the default guards it runs out first, so the
+        boxes and their evidence do not depend on the machine's speed.
+    max_boxes : int
+        Largest number of boxes (a deterministic bound on the work).
+
+    Raises
+    ------
+    SMTUsageError
+        Not one or two parameters, an unknown or fixed parameter, not a safety query.
 
     Examples
     --------
@@ -367,7 +383,7 @@ def synth(
 
     names = list(params_to_synthesise)
     if not 1 <= len(names) <= 2:
-        raise ValueError("synth handles one or two parameters")
+        raise SMTUsageError("synth handles one or two parameters", "synth")
     if query is None:
         out = []
         for q in network.queries:
@@ -377,28 +393,32 @@ def synth(
                 continue
             if isinstance(ast, Q.Invariant):
                 out.append(synth(network, q, names, fixed, time_limit=time_limit,
-                                 check_time_limit=check_time_limit, depth=depth,
-                                 max_boxes=max_boxes))
+                                 check_time_limit=check_time_limit, check_rlimit=check_rlimit,
+                                 depth=depth, max_boxes=max_boxes))
         return out
     with fresh_context():
-        return _synth(network, query, names, fixed, time_limit, check_time_limit, depth,
-                      max_boxes)
+        return _synth(network, query, names, fixed, time_limit, check_time_limit, check_rlimit,
+                      depth, max_boxes)
 
 
 def _synth(network: Network, query: Any, names: list[str], fixed: Mapping[str, int] | None,
-           time_limit: float, check_time_limit: float, depth: int, max_boxes: int) -> SynthResult:
+           time_limit: float, check_time_limit: float, check_rlimit: int | None, depth: int,
+           max_boxes: int) -> SynthResult:
     from verification import queries as Q
 
     t0 = time.monotonic()
     deadline = t0 + time_limit
     text, ast, entry = parse(network, query)
     if not isinstance(ast, Q.Invariant):
-        raise ValueError(f"synth needs a safety (A[]) query, not {text!r}")  # noqa: TRY004
+        raise SMTUsageError(f"synth needs a safety (A[]) query, not {text!r}", "synth")
     fixed = {k: int(v) for k, v in (fixed or {}).items()}
+    known = [p.name for p in network.params]
     for n in names:
-        network.param(n)
+        if n not in known:
+            raise SMTUsageError(f"unknown parameter {n!r} (parameters: "
+                                f"{', '.join(known) or 'none'})", "synth")
         if n in fixed:
-            raise ValueError(f"parameter {n} is both fixed and synthesised")
+            raise SMTUsageError(f"parameter {n} is both fixed and synthesised", "synth")
     decl = {p.name: (p.lo, p.hi) for p in network.params}
     universal = {p.name: [p.lo, p.hi] for p in network.params
                  if p.name not in fixed and p.name not in names}
@@ -432,7 +452,8 @@ def _synth(network: Network, query: Any, names: list[str], fixed: Mapping[str, i
         b = queue.pop(0)
         ranges = {n: b[i] for i, n in enumerate(names)}
         tl = max(0.5, min(check_time_limit, deadline - time.monotonic()))
-        r = check(network, ast, fixed, depth=depth, time_limit=tl, param_ranges=ranges)
+        r = check(network, ast, fixed, depth=depth, time_limit=tl, rlimit=check_rlimit,
+                  param_ranges=ranges)
         checks += 1
         if r.status == PROVED:
             n_cert += 1
@@ -468,7 +489,7 @@ def _synth(network: Network, query: Any, names: list[str], fixed: Mapping[str, i
     res.complete = not res.unknown
     if len(names) == 1:
         _intervals(res, network, ast, fixed, decl[names[0]], corner_cex, add_trace, depth,
-                   check_time_limit)
+                   check_time_limit, check_rlimit)
     res.stats.update({"seconds": round(time.monotonic() - t0, 3), "checks": checks,
                       "boxes": len(res.safe) + len(res.unsafe) + len(res.unknown)})
     return res
@@ -513,7 +534,7 @@ def _generalise(network: Network, ast: Any, text: str, fixed: Mapping[str, int],
 
 def _intervals(res: SynthResult, network: Network, ast: Any, fixed: Mapping[str, int],
                rng: tuple[int, int], corner_cex: dict[tuple[int, ...], str], add_trace: Any,
-               depth: int, check_time_limit: float) -> None:
+               depth: int, check_time_limit: float, check_rlimit: int | None) -> None:
     p = res.parameters[0]
     pieces = sorted((s["box"][0][0], s["box"][0][1], s["evidence"]) for s in res.safe)
     merged: list[list[Any]] = []
@@ -531,7 +552,7 @@ def _intervals(res: SynthResult, network: Network, ast: Any, fixed: Mapping[str,
             return {"value": v, "status": "violated", "evidence": corner_cex[(v,)]}
         if res.holds_at({p: v}) is False:
             r = check(network, ast, {**fixed, p: v}, engine="bmc", depth=depth,
-                      time_limit=check_time_limit)
+                      time_limit=check_time_limit, rlimit=check_rlimit)
             if r.status == VIOLATED and r.trace is not None:
                 eid = add_trace(r.trace, dict(r.stats["params"]))
                 corner_cex[(v,)] = eid
