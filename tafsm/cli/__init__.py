@@ -22,6 +22,7 @@ from ._common import (
     EXIT_OK,
     EXIT_PIPE,
     EXIT_USAGE,
+    Budget,
     UsageError,
 )
 
@@ -63,6 +64,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
         return code
     except KeyboardInterrupt:
+        b = Budget.last_tripped
+        if b is not None and b.tripped in ("timeout", "memory"):
+            print(f"tafsm: stopped: {b.describe()}", file=sys.stderr)
+            return EXIT_FAIL
         print("tafsm: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:

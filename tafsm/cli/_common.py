@@ -227,6 +227,10 @@ def _interrupt_z3() -> None:
                 pass
 
 
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 class Budget:
     """Ctrl-C, a wall-clock budget and a memory budget for one command.
 
@@ -235,7 +239,8 @@ class Budget:
     verdict.  So while a :class:`Budget` is active, SIGINT is blocked in the main thread and
     received by a watchdog thread (``sigtimedwait``), which records *why* the work must stop
     (:attr:`tripped`: ``"interrupted"``, ``"timeout"`` or ``"memory"``), interrupts every Z3
-    context and raises :class:`KeyboardInterrupt` in the main thread.  The command catches it,
+    context and raises :class:`KeyboardInterrupt` in the main thread (with a real signal,
+    SIGUSR1, so that a blocking call such as a sleep or a read ends too).  The command catches it,
     reports what was finished and marks the rest; nothing that was running becomes a verdict.
 
     The watchdog also measures the resident memory every 50 ms (:attr:`peak_mib`) and trips
@@ -257,6 +262,8 @@ class Budget:
         self._masked = False
         self._old_mask: set[int] | None = None
         self._handler: Any = None
+        self._wake: signal.Signals | None = None
+        self._closing = False
 
     # ---- state --------------------------------------------------------------------------
     @property
@@ -284,14 +291,22 @@ class Budget:
         return "interrupted"
 
     # ---- the watchdog -------------------------------------------------------------------
+    #: the budget that tripped last in this process (for :func:`tafsm.cli.main`'s message)
+    last_tripped: Budget | None = None
+
     def _trip(self, why: str) -> None:
         with self._lock:
-            if self.tripped == "interrupted" or (self.tripped is not None and why != "interrupted"):
+            if self._closing or self.tripped == "interrupted" or (
+                    self.tripped is not None and why != "interrupted"):
                 return
             self.tripped = why
-        import _thread
+            Budget.last_tripped = self
+        if self._wake is not None:  # a real signal: it also ends a blocking sleep or read
+            signal.pthread_kill(threading.main_thread().ident, self._wake)  # type: ignore[arg-type]
+        else:
+            import _thread
 
-        _thread.interrupt_main()
+            _thread.interrupt_main()
         _interrupt_z3()
 
     def _watch(self) -> None:
@@ -317,12 +332,17 @@ class Budget:
                 hasattr(signal, "pthread_sigmask") and hasattr(signal, "sigtimedwait"):
             self._old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
             self._masked = True
+            if signal.getsignal(signal.SIGUSR1) == signal.SIG_DFL:
+                signal.signal(signal.SIGUSR1, _raise_interrupt)
+                self._wake = signal.SIGUSR1
         self._thread = threading.Thread(target=self._watch, name="tafsm-budget", daemon=True)
         self._thread.start()
         return self
 
     def __exit__(self, et: type[BaseException] | None, ev: BaseException | None,
                  tb: TracebackType | None) -> None:
+        with self._lock:
+            self._closing = True  # no new trip once the work is over
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
@@ -332,3 +352,6 @@ class Budget:
                     self.tripped = "interrupted"
             signal.pthread_sigmask(signal.SIG_SETMASK, self._old_mask or set())
             self._masked = False
+        if self._wake is not None:
+            signal.signal(self._wake, signal.SIG_DFL)
+            self._wake = None

@@ -305,7 +305,12 @@ def _write_traces(results: list[Any], outdir: str) -> None:
 
 
 def _exit_for(results: list[Any]) -> int:
+    """1 when a result is not as expected, fails without an expectation, or is UNKNOWN (no
+    answer: a budget, an interrupt, an unsupported construct); BOUNDED fails only against an
+    expectation."""
     for r in results:
+        if r.status == "UNKNOWN":
+            return EXIT_FAIL
         if r.as_expected is False:
             return EXIT_FAIL
         if r.expected is None and r.holds is False:
@@ -398,6 +403,13 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
     return results
 
 
+def _stopped_early(budget: Budget) -> int:
+    why = budget.tripped or "interrupted"
+    print(f"tafsm: stopped before any query was decided: {budget.describe(why)}",
+          file=sys.stderr)
+    return EXIT_INTERRUPTED if why == "interrupted" else EXIT_FAIL
+
+
 def _interrupted(results: list[Any]) -> bool:
     return any(r.status == "UNKNOWN" and r.reason == "interrupted" for r in results)
 
@@ -408,12 +420,15 @@ def cmd_check(a: argparse.Namespace) -> int:
     if a.trace_out:
         check_output_dir(a.trace_out, "--trace-out")
     with Budget(a.timeout, a.max_memory) as budget:
-        net = load_model(a.model)
-        params = parse_params(a.param)
-        queries = _queries(net, a)
-        _validate_queries(net, queries, a.json)
-        opts = _engine_options(a, a.engine)
-        results = run_queries(net, queries, params, a.engine, budget, **opts)
+        try:
+            net = load_model(a.model)
+            params = parse_params(a.param)
+            queries = _queries(net, a)
+            _validate_queries(net, queries, a.json)
+            opts = _engine_options(a, a.engine)
+            results = run_queries(net, queries, params, a.engine, budget, **opts)
+        except KeyboardInterrupt:  # before the checks began (loading a large model)
+            return _stopped_early(budget)
     if a.trace_out:
         _write_traces(results, a.trace_out)
     if a.json:
@@ -557,10 +572,8 @@ def cmd_verify(a: argparse.Namespace) -> int:
     with Budget(a.timeout, a.max_memory) as budget:
         try:
             return _verify(a, budget, lint)
-        except KeyboardInterrupt:  # between the checks (lint, export)
-            why = budget.tripped or "interrupted"
-            print(f"== stopped: {budget.describe(why)}")
-            return EXIT_INTERRUPTED if why == "interrupted" else EXIT_FAIL
+        except KeyboardInterrupt:  # outside the checks (loading, lint, export)
+            return _stopped_early(budget)
 
 
 def _verify(a: argparse.Namespace, budget: Budget, lint: Any) -> int:
@@ -677,7 +690,10 @@ def register(sub: Any) -> None:
     s.add_argument("--json", action="store_true")
     s.set_defaults(fn=cmd_run)
 
-    s = sub.add_parser("check", help="model-check queries (default: the model's catalogue)")
+    s = sub.add_parser("check", help="model-check queries (default: the model's catalogue)",
+                       description="Exit 0 as expected, 1 a property fails or a query is "
+                       "UNKNOWN, 2 a usage, model or query error, 3 an internal error, "
+                       "130 interrupted.")
     s.add_argument("model")
     s.add_argument("--query", action="append", metavar="Q")
     s.add_argument("--queries", metavar="FILE.q")

@@ -226,8 +226,13 @@ def test_ctrl_c_during_a_z3_call_is_no_verdict():
 def test_ctrl_c_during_verify_reports_finished_rows_and_exits_130(tmp_path):
     code, out, err = _interrupt_after(5, "verify", "vtxo", "--out", str(tmp_path / "o"))
     assert code == 130 and "Traceback" not in err
-    assert "all as expected" not in out and "zones only" not in out
-    assert "INTERRUPTED" in out or "interrupted" in err
+    assert "all as expected" not in out and "INTERRUPTED" in out
+    rows = [ln for ln in out.splitlines() if ln.startswith("VTXO-")]
+    first = next(i for i, ln in enumerate(rows) if "interrupted" in ln)
+    assert all("interrupted" in ln for ln in rows[first:])  # nothing after it is a verdict
+    # a row of both engines that is not interrupted was decided by both, or (liveness and
+    # bounded response, which the SMT engine does not handle) by the zone checker alone
+    assert all("-->" in ln for ln in rows[:first] if "zones only" in ln)
 
 
 def test_wall_clock_budget_of_the_whole_command():
@@ -237,3 +242,37 @@ def test_wall_clock_budget_of_the_whole_command():
     doc = json.loads(p.stdout)
     reasons = {r["reason"] for r in doc["results"] if r["status"] == "UNKNOWN"}
     assert p.returncode == 1 and any("--timeout 3" in (x or "") for x in reasons)
+
+
+def test_wall_clock_budget_covers_loading_the_model(tmp_path):
+    slow = tmp_path / "slow.py"
+    slow.write_text("import time\ntime.sleep(60)\n")  # a model that takes for ever to build
+    t0 = time.monotonic()
+    p = tafsm("check", str(slow), "--timeout", "1")
+    assert time.monotonic() - t0 < 20
+    assert p.returncode == 1 and "wall-clock budget" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_memory_budget_is_unknown_memory_and_the_next_query_runs(capsys, monkeypatch):
+    import verification.check
+    from tafsm.cli._common import _rss_mib
+
+    real = verification.check.check
+
+    def greedy(net, q, *a, **k):  # an engine whose memory grows until it is stopped
+        if "obj" in q.formula:
+            hog = []  # freed when the query is stopped (8 MiB blocks are mmap-ed)
+            while True:
+                hog.append(bytearray(8 * 2 ** 20))
+                time.sleep(0.005)
+        return real(net, q, *a, **k)
+
+    monkeypatch.setattr(verification.check, "check", greedy)
+    limit = _rss_mib() + 150
+    code, out, _ = run(capsys, "check", "vtxo", "--max-memory", str(limit), "--json",
+                       "--query", "A[] Mission.obj <= 8", "--query", "E<> Mission.End")
+    first, second = json.loads(out)["results"]
+    assert code == 1
+    assert first["status"] == "UNKNOWN" and first["reason"].startswith("memory")
+    assert first["stats"]["peak_mib"] > limit - 10 and "seconds" in first["stats"]
+    assert second["status"] == "PROVED"
