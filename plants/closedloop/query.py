@@ -327,7 +327,8 @@ def observations(run: Any, samples: bool = True) -> list[dict[str, Any]]:
     if recs:
         last = recs[-1]
         out.append({"t": parse_frac(last["time"]), "locations": last["locations"],
-                    "vars": last["vars"], "signals": {}, "counts": _all_counts(run)})
+                    "vars": last["vars"], "signals": {}, "counts": _all_counts(run),
+                    "state_only": True})
     return out
 
 
@@ -357,6 +358,8 @@ def evaluate(q: Query, run: Any) -> bool:
     for o in observations(run, samples=sig):
         if o["t"] > q.bound:
             continue
+        if sig and o.get("state_only"):
+            continue  # the final state carries no plant signal (its phase's does)
         if sig and o.get("t_exit") is not None and o["t_exit"] > q.bound:
             # a phase that runs past the bound: its maximum may lie after it, so only its
             # recorded samples up to the bound speak for its signals

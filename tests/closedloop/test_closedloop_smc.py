@@ -150,3 +150,13 @@ def test_dask_local_cluster_gives_the_same_results() -> None:
         dask_res = run_campaign(SPEC, 4, client=client, chunk=1, progress=False)
     serial = run_campaign(SPEC, 4, executor="serial", progress=False)
     assert json.dumps(dask_res, sort_keys=True) == json.dumps(serial, sort_keys=True)
+
+
+def test_box_query_with_a_signal_holds_when_every_sample_is_inside() -> None:
+    """Regression: the run's final state (no plant signal) must not falsify ``[] ψ``."""
+    run = simulate(NET, seed=1, horizon=T1 + 400, backend="python", config=CALM,
+                   faults=[Fault("Science", 1, 120.0, 60.0, (2e-3, 0.0, 0.0))])
+    assert evaluate(parse_query(f"Pr[<= {T1 + 400}]([] (Mission.Science imply "
+                                "pointing_deg <= 1.0))", NET), run)
+    assert not evaluate(parse_query(f"Pr[<= {T1 + 400}]([] (Mission.Science imply "
+                                    "pointing_deg <= 0.3))", NET), run)
