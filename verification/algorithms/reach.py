@@ -20,6 +20,10 @@ __all__ = ["ExactStore", "StateLimitExceeded", "Store", "reach"]
 
 S = TypeVar("S")
 L = TypeVar("L")
+S_contra = TypeVar("S_contra", contravariant=True)
+L_contra = TypeVar("L_contra", contravariant=True)
+S_co = TypeVar("S_co", covariant=True)
+L_co = TypeVar("L_co", covariant=True)
 
 
 class StateLimitExceeded(TafsmError):
@@ -30,7 +34,7 @@ class StateLimitExceeded(TafsmError):
         super().__init__(f"more than {limit} {what}")
 
 
-class Store(Protocol[S, L]):
+class Store(Protocol[S_contra, L_contra]):
     """The passed list of a search.
 
     ``add(state, source, label)`` stores ``state`` (reached from ``source`` by the edge
@@ -39,15 +43,15 @@ class Store(Protocol[S, L]):
     covers, and then ``covered`` is true for them (the search skips them when it pops them).
     """
 
-    def add(self, state: S, source: S | None, label: L | None) -> bool: ...
+    def add(self, state: S_contra, source: S_contra | None, label: L_contra | None) -> bool: ...
 
-    def covered(self, state: S) -> bool: ...
+    def covered(self, state: S_contra) -> bool: ...
 
 
-class _TS(Protocol[S, L]):
-    def initial_states(self) -> Iterable[S]: ...
+class _TS(Protocol[S_co, L_co]):
+    def initial_states(self) -> Iterable[S_co]: ...
 
-    def successors(self, state: S) -> Iterable[tuple[L, S]]: ...
+    def successors(self, state: Any) -> Iterable[tuple[L_co, S_co]]: ...
 
 
 class ExactStore(Generic[S, L]):

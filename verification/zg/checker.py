@@ -136,14 +136,16 @@ class _Checker:
         """Explore from the initial state; return ``(node, final_cons, final_zone)`` of the
         first node with a non-empty target part (or None when exhausted)."""
         eng.switch = switch
-        if target is not None and target.is_discrete and extra_targets is None:
-            def accept(n: Node, f: StateFormula = target) -> Any:
-                # a clock-free target is decided by the discrete state alone
-                return ((), None) if n.mode == 0 and discrete_truth(f, n.disc) else None
-        else:
-            def accept(n: Node) -> Any:
-                return self.hit(eng, n, target, extra_targets)
-        found = reach(eng, SubsumptionStore(eng), order=self.search, accept=accept,
+        def accept_discrete(n: Node, f: Any = target) -> Any:
+            # a clock-free target is decided by the discrete state alone
+            return ((), None) if n.mode == 0 and discrete_truth(f, n.disc) else None
+
+        def accept_any(n: Node) -> Any:
+            return self.hit(eng, n, target, extra_targets)
+
+        discrete = target is not None and target.is_discrete and extra_targets is None
+        found = reach(eng, SubsumptionStore(eng), order=self.search,
+                      accept=accept_discrete if discrete else accept_any,
                       stop=stop, stats=eng, budget=eng.check_budget)
         if found is None:
             return None
@@ -558,7 +560,7 @@ class _Checker:
             eng = self.engine([f], 0, f.has_deadlock, {x: B})
             acc: list[Any] = [None, False, False]  # value, strict, unbounded
 
-            def visit(node: Node, eng: ZoneGraph = eng, acc: list[Any] = acc) -> None:
+            def visit_clock(node: Node, eng: ZoneGraph = eng, acc: list[Any] = acc) -> None:
                 for P in self.all_pieces(eng, node, f):
                     if is_sup:
                         c, strict = dbm.sup(P, x)
@@ -572,7 +574,7 @@ class _Checker:
                         if acc[0] is None or c < acc[0] or (c == acc[0] and not strict):
                             acc[0], acc[1] = c, strict
 
-            self.reach(eng, None, visit, stop=False)
+            self.reach(eng, None, visit_clock, stop=False)
             cert = dict(certificate(eng), abstraction=eng.extrapolation.name,
                         subsumption=eng.subsumption, clock_bound=B)
             if acc[0] is None and not acc[2]:

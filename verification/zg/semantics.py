@@ -121,8 +121,9 @@ def discrete_truth(f: StateFormula, d: DState) -> bool:
     memo = f.__dict__.get("_truth_memo")
     if memo is None:
         memo = f.__dict__["_truth_memo"] = ({}, _locations_only(f.expr))
-    cache, by_locs = memo
-    k = d[0] if by_locs else d
+    cache: dict[Any, bool] = memo[0]
+    by_locs: bool = memo[1]
+    k: Any = d[0] if by_locs else d
     r = cache.get(k)
     if r is None:
         r = cache[k] = f.holds_discrete(d)
@@ -343,6 +344,7 @@ class ZoneGraph:
                 res = None
             elif len(zs) == 1 or any(all(dbm.includes(z, o) for o in zs) for z in zs):
                 big = next(z for z in zs if all(dbm.includes(z, o) for o in zs))
+                assert big is not None
                 res = tuple(dbm.constraints(big))
             else:
                 raise Unsupported(f"the formula '{R}' is a disjunction of clock constraints in "
@@ -362,6 +364,7 @@ class ZoneGraph:
             if j.error is not None:  # taking it raises: checked against each zone of d
                 errors.append((j.error, j.guard))
                 continue
+            assert j.target is not None
             tinv, tdelay = self.inv(j.target)
             out.append(Step(j.guard, None, j.resets, tinv, tdelay, j.ids, j.target, 0))
         self._steps_cache[key] = out

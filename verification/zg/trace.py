@@ -172,18 +172,18 @@ def concretise(zg: ZoneGraph, d0: DState, mode0: int, steps: Sequence[Step],
         raise ConcretisationError("abstract path not feasible (no concrete run)")
     # replay the schedule to get the valuations
     zero = Fraction(0)
-    v: list[Fraction] = [zero] * ndim
+    cur: list[Fraction] = [zero] * ndim
     out: list[tuple[Fraction, Step | None]] = []
     vals: list[tuple[Fraction, ...]] = []
     for i in range(k + 1):
         dd = times[i + 1] - times[i]
-        v = [zero] + [x + dd for x in v[1:]]
-        st = steps[i] if i < k else None
-        if st is not None:
-            for c, val in st.resets:
-                v[c] = Fraction(val)
-        out.append((dd, st))
-        vals.append(tuple(v))
+        cur = [zero] + [x + dd for x in cur[1:]]
+        step = steps[i] if i < k else None
+        if step is not None:
+            for c, val in step.resets:
+                cur[c] = Fraction(val)
+        out.append((dd, step))
+        vals.append(tuple(cur))
     return out, vals
 
 
