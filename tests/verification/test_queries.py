@@ -228,3 +228,13 @@ def test_query_file(tmp_path, vtxo):
     bad.write_text("// @id X expected=maybe\nE<> Mission.End\n")
     with pytest.raises(ModelError, match="expected= must be holds or fails"):
         load_query_file(str(bad))
+
+
+def test_the_query_language_lives_in_tafsm_and_is_re_exported():
+    import tafsm.query as language
+    import verification.queries as zq
+
+    for name in ("parse_query", "parse_formula", "load_query_file", "const_value", "LocAtom",
+                 "Deadlock", "Reach", "LeadsTo", "QuerySyntaxError"):
+        assert getattr(zq, name) is getattr(language, name), name
+    assert issubclass(language.QuerySyntaxError, ModelError)

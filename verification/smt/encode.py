@@ -62,6 +62,14 @@ from tafsm.expr import (
     Or,
 )
 from tafsm.expr import walk
+from tafsm.expressions.bindings import (
+    ArgBinding,
+    ClockBinding,
+    ConstBinding,
+    ParamBinding,
+    VarBinding,
+    resolve,
+)
 from tafsm.expressions.intervals import Interval
 from tafsm.expressions.intervals import within as _within
 from tafsm.expressions.z3terms import (
@@ -80,7 +88,6 @@ from tafsm.expressions.z3terms import (
 )
 from tafsm.functions import CBool, CInt, CStmt, SymbolicEnv
 from tafsm.ir import Assign, Effect, Network, Reset, Template
-from tafsm.names import lookup
 from tafsm.semantics import FlatEdge, System
 
 __all__ = ["FN_MAX_UNROLL", "MAX_SCHEMAS", "Encoding", "EncodingLimit", "Schema", "StateVars",
@@ -190,9 +197,12 @@ class _Scope:
         self.pid = pid
 
     def resolve(self, name: str) -> tuple[str, Any]:
+        """What ``name`` denotes here, from its binding (:func:`tafsm.expressions.bindings.resolve`):
+        ``("value", v)`` for constants and arguments, ``("param", name)``, ``("slot", (offset,
+        decl))`` for variables, ``("clock", index)``; ``P.x`` names resolve in process ``P``."""
         enc = self.enc
-        r = lookup(enc.network, self.template, name)
-        if r is None:
+        b = resolve(enc.network, self.template, name)
+        if b is None:
             if self.template is None and "." in name:
                 proc, local = name.split(".", 1)
                 sc = enc.scopes.get(proc)
@@ -200,22 +210,18 @@ class _Scope:
                     return sc.resolve(local)
             where = f"process {self.pname}" if self.pname else f"network {enc.network.name}"
             raise ModelError(f"undeclared name '{name}'", where)
-        kind, decl = r
-        if kind == "arg":
+        if isinstance(b, ArgBinding):
             return ("value", self.args[name])
-        if kind == "const":
-            return ("value", decl.value)  # type: ignore[union-attr]
-        if kind == "param":
+        if isinstance(b, ConstBinding):
+            return ("value", b.value)
+        if isinstance(b, ParamBinding):
             return ("param", name)
-        if kind == "int":
-            local = self.template is not None and any(d.name == name for d in self.template.ints)
-            q = f"{self.pname}.{name}" if local else name
-            off, idecl = enc.system.var_slots[q]
+        if isinstance(b, VarBinding):
+            off, idecl = enc.system.var_slots[f"{self.pname}.{name}" if b.local else name]
             return ("slot", (off, idecl))
-        if kind == "clock":
-            local = self.template is not None and any(c.name == name for c in self.template.clocks)
-            return ("clock", enc.system.clock_index[f"{self.pname}.{name}" if local else name])
-        return (kind, decl)
+        if isinstance(b, ClockBinding):
+            return ("clock", enc.system.clock_index[f"{self.pname}.{name}" if b.local else name])
+        return (b.kind, b.decl)
 
 
 def validate_params(network: Network, fixed: Mapping[str, int],
