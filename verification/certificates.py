@@ -61,6 +61,7 @@ from tafsm.expr import (
     Or,
     Ref,
 )
+from tafsm.errors import ModelError, TafsmError
 from tafsm.functions import CBool, CInt, CStmt, SymbolicEnv
 from tafsm.ir import Assign, Effect, Network, Reset
 from tafsm.names import lookup
@@ -79,6 +80,9 @@ FN_MAX_UNROLL = 64
 #: Largest ``k`` of a k-inductive or exhaustive certificate the checker unrolls (the engine's
 #: k stays far below; a forged k = 10**6 would exhaust memory instead of being refused).
 MAX_K = 1000
+
+#: Longest invariant text the checker parses.
+MAX_INVARIANT_CHARS = 64 * 2 ** 20
 
 
 @dataclass
@@ -590,7 +594,10 @@ def _query(network: Network, query: Any) -> tuple[str, Any]:
     if isinstance(q, str) or hasattr(q, "formula") and isinstance(q.formula, str):
         from verification.queries import parse_query  # the shared query language
 
-        q = parse_query(q if isinstance(q, str) else q.formula, network)
+        try:
+            q = parse_query(q if isinstance(q, str) else q.formula, network)
+        except ModelError as exc:
+            raise _Refused(f"the query does not parse: {exc}") from None
     name = type(q).__name__
     if name == "Invariant":
         return "A[]", q.p
@@ -636,10 +643,15 @@ def recheck(network: Network, certificate: Mapping[str, Any], query: Any = None,
     >>> recheck(net, {"format": "unknown"}).ok
     False
     """
+    if not isinstance(certificate, Mapping):
+        return CertificateCheck(False, {}, f"a certificate is a mapping, got "
+                                f"{type(certificate).__name__}")
     try:
         return _recheck(network, certificate, query, params, param_ranges, timeout_ms)
     except _Refused as exc:
         return CertificateCheck(False, {}, str(exc))
+    except RecursionError:
+        return CertificateCheck(False, {}, "the certificate is nested too deeply")
 
 
 def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
@@ -688,12 +700,16 @@ def _recheck(network: Network, cert: Mapping[str, Any], query: Any,
     ctx = z3.Context()
     M = _Model(network, fixed, ctx, ranges)
     voc = M.vocabulary()
-    if dict(cert.get("vocabulary", {})) != voc:
+    if not isinstance(cert.get("vocabulary"), Mapping) or dict(cert["vocabulary"]) != voc:
         raise _Refused("the certificate's state vocabulary does not match the model")
     s = M.state("")
     known = {str(v): v for v in M.flat(s) + list(M.params.values())}
+    if not isinstance(cert.get("invariant"), str):
+        raise _Refused("the certificate has no invariant (SMT-LIB text)")
+    if len(cert["invariant"]) > MAX_INVARIANT_CHARS:
+        raise _Refused(f"the invariant is longer than {MAX_INVARIANT_CHARS} characters")
     try:
-        inv_v = z3.parse_smt2_string(str(cert["invariant"]), ctx=ctx)
+        inv_v = z3.parse_smt2_string(cert["invariant"], ctx=ctx)
     except z3.Z3Exception as exc:
         raise _Refused(f"the invariant does not parse: {str(exc)[:300]}") from None
     inv = M.AND(list(inv_v))
@@ -1026,7 +1042,13 @@ def recheck_trace(network: Network, params: Mapping[str, int] | None, steps: Any
         query = res.query if query is None else query
         lasso_start = res.lasso_start if lasso_start is None else lasso_start
         steps = res.trace or []
-    rr = replay(network, params, steps)
+    if lasso_start is not None and (isinstance(lasso_start, bool) or
+                                    not isinstance(lasso_start, int)):
+        return TraceCheck(False, "evidence", f"lasso_start {lasso_start!r} is not an index")
+    try:
+        rr = replay(network, params, steps)
+    except TafsmError as exc:  # another model, other parameters, an unreadable file
+        return TraceCheck(False, "a run of the model", str(exc))
     if query is None:
         return TraceCheck(rr.ok, "a run of the model (no query given: nothing more checked)",
                           rr.reason)
@@ -1036,6 +1058,9 @@ def recheck_trace(network: Network, params: Mapping[str, int] | None, steps: Any
         q = query
         if isinstance(q, str) or isinstance(getattr(q, "formula", None), str):
             q = parse_query(q if isinstance(q, str) else q.formula, network)
+    except ModelError as exc:
+        return TraceCheck(False, f"evidence for {query}", f"the query does not parse: {exc}")
+    try:
         claim = f"evidence for {q}"
         if not rr.ok:
             return TraceCheck(False, claim, f"not a run of the model: {rr.reason}")

@@ -75,3 +75,29 @@ def test_the_uppaal_importer_answers_or_refuses_clearly(tmp_path_factory, text):
         assert str(exc)
         return
     assert net.sha256()
+
+
+# ---- evidence files: replay, trace and certificate re-checks --------------------------------
+
+JSON = st.recursive(
+    st.none() | st.booleans() | st.integers(-10 ** 30, 10 ** 30) | st.floats()
+    | st.sampled_from(["3/2", "1e999999999", "nan", "-1", "Mission.k04", "Mission", "End",
+                       "1/" + "9" * 200_000, "A[] not deadlock", "E<> Mission.End("]),
+    lambda kids: st.lists(kids, max_size=4)
+    | st.dictionaries(st.sampled_from(["delay", "edges", "clocks", "locations", "vars", "kind",
+                                       "time", "seq", "params", "Mission.t0", "Mission"]),
+                      kids, max_size=5),
+    max_leaves=12)
+
+
+@given(JSON, JSON)
+def test_forged_evidence_is_refused_never_raised(steps, cert):
+    from verification.certificates import recheck, recheck_trace
+
+    res = recheck_trace(VTXO, None, steps if isinstance(steps, list) else [steps],
+                        "E<> Mission.End")
+    assert not res.ok and res.reason
+    if isinstance(cert, dict):
+        cert = dict(cert, format="tafsm-smt-certificate/1", model_sha256=VTXO.sha256(),
+                    semantics="discrete-then-delay")
+    assert not recheck(VTXO, cert).ok
