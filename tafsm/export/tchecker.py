@@ -55,6 +55,14 @@ from ..expr import (
 )
 from ..functions import CBool, CInt
 from ..ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
+from ..expressions.bindings import (
+    ArgBinding,
+    ClockBinding,
+    ConstBinding,
+    ParamBinding,
+    VarBinding,
+    resolve,
+)
 from ..expressions.carith import c_compare
 from ..expressions.intervals import TOP, Interval, constant, interval, select
 from . import ExportError
@@ -78,30 +86,28 @@ class _Proc:
         self.name = name
         self.t = t
         self.args = {a.name: v for a, v in zip(t.args, args)}
-        self.clocks = {c.name for c in t.clocks}
-        self.ints = {d.name: d for d in t.ints}
-        self.consts = {k.name: k.value for k in t.consts}
 
-    # ---- names and values ---------------------------------------------------------------
+    # ---- names and values (the shared resolver: tafsm.expressions.bindings) ----------------
     def value(self, name: str) -> int | tuple[int, ...] | None:
-        if name in self.args:
+        """The value of a constant, argument or (fixed) parameter; None for anything else."""
+        b = resolve(self.exp.net, self.t, name)
+        if isinstance(b, ArgBinding):
             return self.args[name]
-        if name in self.consts:
-            return self.consts[name]
-        if name in self.ints:
-            return None
-        return self.exp.global_value(name)
+        if isinstance(b, ConstBinding):
+            return b.value
+        if isinstance(b, ParamBinding):
+            return self.exp.values.get(name)
+        return None
 
     def var(self, name: str) -> tuple[str, IntDecl]:
-        if name in self.ints:
-            return f"{self.name}.{name}", self.ints[name]
-        d = self.exp.gints.get(name)
-        if d is None:
+        b = resolve(self.exp.net, self.t, name)
+        if not isinstance(b, VarBinding):
             raise ExportError(f"'{name}' is not a variable", self.where())
-        return name, d
+        return (f"{self.name}.{name}" if b.local else name), b.decl
 
     def clock(self, name: str) -> str:
-        return f"{self.name}.{name}" if name in self.clocks else name
+        b = resolve(self.exp.net, self.t, name)
+        return f"{self.name}.{name}" if isinstance(b, ClockBinding) and b.local else name
 
     def where(self, e: Edge | None = None) -> str:
         w = f"process {self.name} (template {self.t.name})"
@@ -219,15 +225,6 @@ class _Exporter:
     def __init__(self, net: Network, values: Mapping[str, int]):
         self.net = net
         self.values = dict(values)
-        self.gints = {d.name: d for d in net.ints}
-        self.gconsts = {k.name: k.value for k in net.consts}
-
-    def global_value(self, name: str) -> int | tuple[int, ...] | None:
-        if name in self.gconsts:
-            return self.gconsts[name]
-        if name in self.values:
-            return self.values[name]
-        return None
 
     def int_decl(self, name: str, d: IntDecl, where: str) -> str:
         cells = d.initial_cells()
