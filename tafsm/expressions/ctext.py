@@ -69,3 +69,30 @@ def index_text(base: Any, index: Any, show: Show) -> str:
 def call_text(func: str, args: Sequence[Any], show: Show, arg_prec: int = 0) -> str:
     """``func(a, b)``."""
     return f"{func}({', '.join(show(a, arg_prec) for a in args)})"
+
+
+_LAYOUTS: dict[str, Callable[..., str]] = {
+    "binary": lambda v, prec, show, lit: binary_text(v[0], v[1], v[2], prec, show),
+    "unary": lambda v, prec, show, lit: unary_text(v[0], v[1], prec, show, isinstance(v[1], lit)),
+    "incdec": lambda v, prec, show, lit: incdec_text(v[0], v[1], v[2], prec, show),
+    "ternary": lambda v, prec, show, lit: ternary_text(v[0], v[1], v[2], prec, show),
+    "assign": lambda v, prec, show, lit: assign_text(v[0], v[1], v[2], prec, show),
+    "index": lambda v, prec, show, lit: index_text(v[0], v[1], show),
+}
+
+
+def operator_text(e: Any, prec: int, show: Show, shapes: dict[type, tuple[str, ...]],
+                  literal: type) -> str | None:
+    """The text of an operator node by its shape, or None when its class has none.
+
+    ``shapes`` maps a node class to ``(layout, field, ...)`` with ``layout`` one of
+    ``binary`` (op, left, right), ``unary`` (op, arg), ``incdec`` (op, prefix, target),
+    ``ternary`` (cond, then, other), ``assign`` (op, target, value), ``index`` (base, index);
+    ``literal`` is the class of integer literals (``-(3)`` is printed with parentheses).
+    One printer per tree then only lists its shapes and its leaves.
+    """
+    spec = shapes.get(type(e))
+    if spec is None:
+        return None
+    layout, *fields = spec
+    return _LAYOUTS[layout]([getattr(e, f) for f in fields], prec, show, literal)

@@ -8,15 +8,7 @@ to the same tree).
 
 from __future__ import annotations
 
-from ..expressions.ctext import (
-    assign_text,
-    binary_text,
-    call_text,
-    incdec_text,
-    index_text,
-    ternary_text,
-    unary_text,
-)
+from ..expressions.ctext import call_text, operator_text
 from .ast import (
     FAssign,
     FBin,
@@ -43,6 +35,16 @@ from .ast import (
 
 __all__ = ["fexpr_text", "stmt_text", "atomic_text"]
 
+_SHAPES: dict[type, tuple[str, ...]] = {
+    FIndex: ("index", "base", "index"),
+    FIncDec: ("incdec", "op", "prefix", "target"),
+    FUn: ("unary", "op", "arg"),
+    FBin: ("binary", "op", "left", "right"),
+    FCond: ("ternary", "cond", "then", "other"),
+    FAssign: ("assign", "op", "target", "value"),
+}
+
+
 def fexpr_text(e: FExpr, prec: int = 0) -> str:
     """UPPAAL text of a function-language expression (parenthesised where needed; the text
     parses back to the same tree)."""
@@ -50,21 +52,12 @@ def fexpr_text(e: FExpr, prec: int = 0) -> str:
         return str(e.value)
     if isinstance(e, (FLocal, FModel)):
         return e.name
-    if isinstance(e, FIndex):
-        return index_text(e.base, e.index, fexpr_text)
     if isinstance(e, FCall):
         return call_text(e.fn.name, e.args, fexpr_text, 3)
-    if isinstance(e, FIncDec):
-        return incdec_text(e.op, e.prefix, e.target, prec, fexpr_text)
-    if isinstance(e, FUn):
-        return unary_text(e.op, e.arg, prec, fexpr_text, isinstance(e.arg, FNum))
-    if isinstance(e, FBin):
-        return binary_text(e.op, e.left, e.right, prec, fexpr_text)
-    if isinstance(e, FCond):
-        return ternary_text(e.cond, e.then, e.other, prec, fexpr_text)
-    if isinstance(e, FAssign):
-        return assign_text(e.op, e.target, e.value, prec, fexpr_text)
-    raise TypeError(f"cannot print {e!r}")
+    out = operator_text(e, prec, fexpr_text, _SHAPES, FNum)
+    if out is None:
+        raise TypeError(f"cannot print {e!r}")
+    return out
 
 
 def stmt_text(s: FStmt, depth: int) -> str:

@@ -44,15 +44,7 @@ __all__ = [
 ]
 
 
-from ..expressions.ctext import (
-    assign_text,
-    binary_text,
-    call_text,
-    incdec_text,
-    index_text,
-    ternary_text,
-    unary_text,
-)
+from ..expressions.ctext import call_text, operator_text
 from ..lexer import CSyntaxError, Token, tokenize  # the one lexer of the language
 
 
@@ -938,6 +930,16 @@ def print_type(t: TypeSpec) -> str:
     return f"{pre} {base}" if pre else base
 
 
+_SHAPES: dict[type, tuple[str, ...]] = {
+    IndexE: ("index", "base", "index"),
+    IncDec: ("incdec", "op", "prefix", "target"),
+    Unary: ("unary", "op", "arg"),
+    Binary: ("binary", "op", "left", "right"),
+    Ternary: ("ternary", "cond", "then", "other"),
+    AssignE: ("assign", "op", "target", "value"),
+}
+
+
 def print_expr(e: Any, prec: int = 0) -> str:
     """Render a parse tree as UPPAAL text (parenthesised where precedence requires)."""
     if isinstance(e, Num):
@@ -948,24 +950,15 @@ def print_expr(e: Any, prec: int = 0) -> str:
         return e.id
     if isinstance(e, Deadlock):
         return "deadlock"
-    if isinstance(e, IndexE):
-        return index_text(e.base, e.index, print_expr)
     if isinstance(e, CallE):
         return call_text(print_expr(e.func, 20), e.args, print_expr)
     if isinstance(e, Member):
         return f"{print_expr(e.obj, 20)}.{e.name}"
     if isinstance(e, Prime):
         return f"{print_expr(e.arg, 20)}'"
-    if isinstance(e, IncDec):
-        return incdec_text(e.op, e.prefix, e.target, prec, print_expr)
-    if isinstance(e, Unary):
-        return unary_text(e.op, e.arg, prec, print_expr, isinstance(e.arg, Num))
-    if isinstance(e, Binary):
-        return binary_text(e.op, e.left, e.right, prec, print_expr)
-    if isinstance(e, Ternary):
-        return ternary_text(e.cond, e.then, e.other, prec, print_expr)
-    if isinstance(e, AssignE):
-        return assign_text(e.op, e.target, e.value, prec, print_expr)
+    out = operator_text(e, prec, print_expr, _SHAPES, Num)
+    if out is not None:
+        return out
     if isinstance(e, Quant):
         s = f"{e.kind} ({e.var} : {print_type(e.type)}) {print_expr(e.body, 0)}"
         return s if prec <= 0 else f"({s})"
