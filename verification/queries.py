@@ -239,23 +239,13 @@ class StateFormula:
                 if a.xi != 0 and a.yi != 0:
                     continue
                 if a.yi == 0:  # x op c
-                    x, c_hi = a.xi, a.hi
-                    if a.op in (">", ">="):
-                        low[x] = max(low.get(x, -1), c_hi)
-                    elif a.op in ("<", "<="):
-                        up[x] = max(up.get(x, -1), c_hi)
-                    else:
-                        low[x] = max(low.get(x, -1), c_hi)
-                        up[x] = max(up.get(x, -1), c_hi)
+                    clk, c_hi, lower_ops = a.xi, a.hi, (">", ">=")
                 else:  # 0 - y op c, i.e. y op' -c
-                    y, c_hi = a.yi, -a.lo
-                    if a.op in ("<", "<="):
-                        low[y] = max(low.get(y, -1), c_hi)
-                    elif a.op in (">", ">="):
-                        up[y] = max(up.get(y, -1), c_hi)
-                    else:
-                        low[y] = max(low.get(y, -1), c_hi)
-                        up[y] = max(up.get(y, -1), c_hi)
+                    clk, c_hi, lower_ops = a.yi, -a.lo, ("<", "<=")
+                if a.op in lower_ops or a.op == "==":
+                    low[clk] = max(low.get(clk, -1), c_hi)
+                if a.op not in lower_ops:  # an upper bound (or ==)
+                    up[clk] = max(up.get(clk, -1), c_hi)
         return low, up
 
     def __str__(self) -> str:
