@@ -32,8 +32,10 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_I
 #: The modules of this package that contribute sub-commands, in help order.
 COMMAND_MODULES: tuple[str, ...] = (
     "core",
+    "audit",
     "closedloop",
     "nn",
+    "learn",
 )
 
 
