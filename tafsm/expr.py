@@ -502,7 +502,32 @@ def _clock_cmp(op: str, lhs: ClockRef | ClockDiff, bound: object) -> ClockConstr
     return ClockConstraint(lhs, None, op, b)
 
 
-class ClockRef:
+class _ClockTerm:
+    """A clock or a difference of clocks: comparing it with an integer expression builds a
+    :class:`ClockConstraint` (shared by :class:`ClockRef` and :class:`ClockDiff`)."""
+
+    __slots__ = ()
+
+    def __lt__(self, o: object) -> ClockConstraint:
+        return _clock_cmp("<", self, o)
+
+    def __le__(self, o: object) -> ClockConstraint:
+        return _clock_cmp("<=", self, o)
+
+    def __gt__(self, o: object) -> ClockConstraint:
+        return _clock_cmp(">", self, o)
+
+    def __ge__(self, o: object) -> ClockConstraint:
+        return _clock_cmp(">=", self, o)
+
+    def __eq__(self, o: object) -> ClockConstraint:  # type: ignore[override]
+        return _clock_cmp("==", self, o)
+
+    def __ne__(self, o: object) -> ClockConstraint:  # type: ignore[override]
+        return _clock_cmp("!=", self, o)
+
+
+class ClockRef(_ClockTerm):
     """A clock.  Compare it with an integer expression to get a :class:`ClockConstraint`."""
 
     __slots__ = ("name",)
@@ -518,24 +543,6 @@ class ClockRef:
             raise TypeError(f"only a clock can be subtracted from clock {self.name}: {other!r}")
         return ClockDiff(self, other)
 
-    def __lt__(self, o: object) -> ClockConstraint:
-        return _clock_cmp("<", self, o)
-
-    def __le__(self, o: object) -> ClockConstraint:
-        return _clock_cmp("<=", self, o)
-
-    def __gt__(self, o: object) -> ClockConstraint:
-        return _clock_cmp(">", self, o)
-
-    def __ge__(self, o: object) -> ClockConstraint:
-        return _clock_cmp(">=", self, o)
-
-    def __eq__(self, o: object) -> ClockConstraint:  # type: ignore[override]
-        return _clock_cmp("==", self, o)
-
-    def __ne__(self, o: object) -> ClockConstraint:  # type: ignore[override]
-        return _clock_cmp("!=", self, o)
-
     def __hash__(self) -> int:
         return hash(self.key())
 
@@ -549,7 +556,7 @@ class ClockRef:
         return f"ClockRef({self.name!r})"
 
 
-class ClockDiff:
+class ClockDiff(_ClockTerm):
     """``x - y`` for two clocks; compare it with an integer expression."""
 
     __slots__ = ("x", "y")
@@ -557,24 +564,6 @@ class ClockDiff:
     def __init__(self, x: ClockRef, y: ClockRef):
         self.x = x
         self.y = y
-
-    def __lt__(self, o: object) -> ClockConstraint:
-        return _clock_cmp("<", self, o)
-
-    def __le__(self, o: object) -> ClockConstraint:
-        return _clock_cmp("<=", self, o)
-
-    def __gt__(self, o: object) -> ClockConstraint:
-        return _clock_cmp(">", self, o)
-
-    def __ge__(self, o: object) -> ClockConstraint:
-        return _clock_cmp(">=", self, o)
-
-    def __eq__(self, o: object) -> ClockConstraint:  # type: ignore[override]
-        return _clock_cmp("==", self, o)
-
-    def __ne__(self, o: object) -> ClockConstraint:  # type: ignore[override]
-        return _clock_cmp("!=", self, o)
 
     def __hash__(self) -> int:
         return hash(("diff", self.x.name, self.y.name))
