@@ -35,7 +35,6 @@ COMMAND_MODULES: tuple[str, ...] = (
     "audit",
     "closedloop",
     "nn",
-    "learn",
 )
 
 
