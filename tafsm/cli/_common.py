@@ -231,6 +231,27 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
+def _quiet_half_built_z3_contexts() -> None:
+    """An interrupt that lands inside ``z3.Context.__init__`` leaves an object whose
+    ``__del__`` fails later with AttributeError ('owner'); Python prints that as "Exception
+    ignored ... Traceback".  It is harmless (the context was never created): drop exactly that
+    report and pass every other one on."""
+    previous = sys.unraisablehook
+    if getattr(previous, "_tafsm", False):
+        return
+
+    def hook(u: Any) -> None:
+        obj = getattr(u, "object", None)
+        if isinstance(u.exc_value, AttributeError) and \
+                getattr(obj, "__qualname__", "") == "Context.__del__" and \
+                getattr(obj, "__module__", "") == "z3.z3":
+            return
+        previous(u)
+
+    hook._tafsm = True  # type: ignore[attr-defined]
+    sys.unraisablehook = hook
+
+
 class Budget:
     """Ctrl-C, a wall-clock budget and a memory budget for one command.
 
@@ -281,6 +302,16 @@ class Budget:
             if self.tripped == "memory":
                 self.tripped = None
 
+    def absorb(self, wait: float = 1.0) -> None:
+        """After a trip noticed on the normal path: let the KeyboardInterrupt that the
+        watchdog sent land here (within ``wait`` seconds) instead of in later work."""
+        try:
+            deadline = time.monotonic() + wait
+            while time.monotonic() < deadline:
+                time.sleep(0.01)
+        except KeyboardInterrupt:
+            pass
+
     def describe(self, why: str | None = None) -> str:
         why = why or self.tripped or "interrupted"
         if why == "timeout":
@@ -325,6 +356,7 @@ class Budget:
                 self._trip("timeout")
 
     def __enter__(self) -> Budget:
+        _quiet_half_built_z3_contexts()
         self.t0 = time.monotonic() - _process_age()  # the whole command, imports included
         self.peak_mib = _rss_mib()
         self._handler = signal.getsignal(signal.SIGINT)

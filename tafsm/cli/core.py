@@ -46,6 +46,20 @@ def cmd_show(a: argparse.Namespace) -> int:
 # ---- lint -------------------------------------------------------------------------------
 
 
+def _z3_interruptible(fn: Any) -> Any:
+    """Run a command that may call Z3 under a :class:`Budget`, so that Ctrl-C stops it (exit
+    130) instead of becoming Z3's ``unknown`` -- a lint finding missed, an export cut short."""
+    import functools
+
+    @functools.wraps(fn)
+    def run(a: argparse.Namespace) -> int:
+        with Budget():
+            return int(fn(a))
+
+    return run
+
+
+@_z3_interruptible
 def cmd_lint(a: argparse.Namespace) -> int:
     from ..lint import findings_json, lint
 
@@ -389,6 +403,8 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
                     r = Result(q.formula, UNKNOWN, engine, reason=f"{type(exc).__name__}: {exc}")
                 if budget.tripped is not None:  # it ran while the budget tripped: not an answer
                     r = stopped(q, budget.tripped, time.monotonic() - t_q)
+                    budget.absorb()  # the interrupt on its way lands here, not in the next query
+                    budget.clear_memory()
                 results.append(finish(q, r))
                 i += 1
         except KeyboardInterrupt:
@@ -500,6 +516,7 @@ def cmd_synth(a: argparse.Namespace) -> int:
 # ---- export / import --------------------------------------------------------------------
 
 
+@_z3_interruptible
 def cmd_export(a: argparse.Namespace) -> int:
     if a.output not in (None, "-"):
         check_output_file(a.output, "--output")

@@ -223,8 +223,25 @@ def test_ctrl_c_during_a_z3_call_is_no_verdict():
     assert out.count("interrupted") == 2
 
 
+def _interrupt_when(marker, seconds, *argv):
+    """SIGINT ``seconds`` after the line ``marker`` appears (independent of machine load)."""
+    p = subprocess.Popen([sys.executable, "-m", "tafsm", *argv], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True,
+                         env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    head = []
+    for line in p.stdout:
+        head.append(line)
+        if marker in line:
+            break
+    time.sleep(seconds)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=TIMEOUT)
+    return p.returncode, "".join(head) + out, err
+
+
 def test_ctrl_c_during_verify_reports_finished_rows_and_exits_130(tmp_path):
-    code, out, err = _interrupt_after(5, "verify", "vtxo", "--out", str(tmp_path / "o"))
+    code, out, err = _interrupt_when("-- check:", 3, "verify", "vtxo", "--out",
+                                     str(tmp_path / "o"))
     assert code == 130 and "Traceback" not in err
     assert "all as expected" not in out and "INTERRUPTED" in out
     rows = [ln for ln in out.splitlines() if ln.startswith("VTXO-")]
