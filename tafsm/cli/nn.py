@@ -145,7 +145,7 @@ def register(sub: Any) -> None:
     s.add_argument("--u2", metavar="LO:HI", help="skip the synthesis, use this u2 interval")
     s.add_argument("--out", required=True, metavar="DIR")
     s.add_argument("--max-boxes", type=int, default=256)
-    s.add_argument("--max-nodes", type=int, default=60, help="B&B nodes per box and property")
+    s.add_argument("--max-nodes", type=int, default=20, help="B&B nodes per box and property")
     s.add_argument("--time-limit", type=float, default=600.0, metavar="SECONDS")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--json", action="store_true")

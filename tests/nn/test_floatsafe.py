@@ -58,3 +58,23 @@ def test_outward_and_inward_boxes() -> None:
         assert Fraction(float(l0[i])) <= ends[0] and Fraction(float(u0[i])) >= ends[1]
     q = Fraction(1, 3)
     assert Fraction(frac_down(q)) <= q <= Fraction(frac_up(q))
+
+
+def test_float_rounding_above_the_real_maximum_is_not_proved() -> None:
+    """y = 3 * (x / 3) equals x in real arithmetic, but float64 gives a value above x at some
+    inputs: 'Y > hi is impossible on [0, hi]' is true of the real function and false of the
+    network the supervisor runs.  The engine must say VIOLATED (with the float input)."""
+    from verification.nn import check
+    from verification.nn.network import Layer, ReluNetwork
+    from verification.nn.vnnlib import Case, LinCon, Property
+
+    net = ReluNetwork([Layer(np.array([[3.0]]), np.zeros(1), True)], pre=[("div", np.array([3.0]))])
+    r = np.random.default_rng(0)
+    hi = next(x for x in r.uniform(0.5, 1.0, 10_000) if net.evaluate(np.array([x]))[0] > x)
+    # unsafe: -Y + hi < 0, i.e. Y > hi (the real maximum is exactly hi: no real counterexample)
+    prop = Property(1, 1, (Case((Fraction(0),), (Fraction(float(hi)),),
+                                (LinCon((Fraction(-1),), Fraction(float(hi)), strict=True),)),))
+    res = check(net, prop)
+    assert res.status == "VIOLATED"
+    ce = res.counterexample
+    assert ce is not None and net.evaluate(np.array(ce.x))[0] > hi

@@ -402,8 +402,8 @@ def bound_rows(net: ReluNetwork, lo: np.ndarray, hi: np.ndarray, A: list[list[Fr
     fhi = tuple(Fraction(float(v)) for v in hi)
     s = _Search(net, flo, fhi, A, c, [False] * len(A), opts, _Clock(opts.time_limit))
     if method == "interval":
-        b = interval_bounds(net, s.l0, s.u0)
-        return -np.inf, float(np.min(_interval_objective(net, b, s.obj)))
+        ib = interval_bounds(net, s.l0, s.u0)
+        return -np.inf, float(np.min(_interval_objective(net, ib, s.obj)))
     b = crown_bounds(net, s.l0, s.u0)
     assert b is not None
     if method == "linear":
@@ -424,7 +424,8 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
     pts = [0.5 * (s.xlo + s.xhi)]
     s.try_points(np.array(pts))
     ub = s.node_ub({}, root)
-    heap = [(-ub, 0, {}, root, False)]
+    heap: list[tuple[float, int, dict[tuple[int, int], int], NodeBounds, bool]] = [
+        (-ub, 0, {}, root, False)]
     dropped = -np.inf  # the rigorous bound of every subdomain closed within tol of best
     cnt = 0
     while heap and s.stats["nodes"] < s.opts.max_nodes and s.clock.left() > 0:

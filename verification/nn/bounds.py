@@ -68,11 +68,11 @@ def mm_err(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _down(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, -np.inf)
+    return np.asarray(np.nextafter(x, -np.inf))
 
 
 def _up(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, np.inf)
+    return np.asarray(np.nextafter(x, np.inf))
 
 
 def _affine_interval(W: np.ndarray, b: np.ndarray, l: np.ndarray,
@@ -147,7 +147,8 @@ def relaxation(l: np.ndarray, u: np.ndarray, splits_k: dict[int, int] | None = N
 
 def _backsub_upper(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]],
                    l0: np.ndarray, u0: np.ndarray, C: np.ndarray, d: np.ndarray, k: int,
-                   splits: dict[tuple[int, int], int], want_scores: bool = False
+                   splits: dict[tuple[int, int], int], want_scores: bool = False,
+                   coeffs_out: list[np.ndarray] | None = None
                    ) -> tuple[np.ndarray, dict[tuple[int, int], float] | None]:
     """Rigorous upper bounds of the rows of ``C @ zhat_k + d``, where ``zhat_k`` is the
     pre-activation of layer ``k`` (``k = len(layers)`` with ``C`` acting on the output of the
@@ -189,6 +190,8 @@ def _backsub_upper(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]]
     mag = np.maximum(np.abs(l0), np.abs(u0))
     n = len(u0)
     err = err + 2 * gamma(n + 3) * (np.abs(Lam) @ mag + np.abs(const)) + (n + 3) * _TINY
+    if coeffs_out is not None:
+        coeffs_out.append(Lam)
     return _up(val + err * (1 + 8 * U)), scores
 
 
@@ -252,6 +255,18 @@ class LinearObjective:
 
     G: np.ndarray
     K: np.ndarray
+
+
+def crown_rows(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]],
+               l0: np.ndarray, u0: np.ndarray, obj: LinearObjective
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Rigorous CROWN upper bounds of every row ``g_i`` separately, and each row's linear
+    coefficients on ``z0`` (their size times the box width ranks the input dimensions for
+    box splitting)."""
+    co: list[np.ndarray] = []
+    ubs, _ = _backsub_upper(net, bounds, l0, u0, obj.G, obj.K, len(net.layers), {},
+                            coeffs_out=co)
+    return ubs, co[0]
 
 
 def crown_objective(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]],
@@ -347,7 +362,7 @@ def _build(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]], l0: np
                     b_ub.append(float(t[i]))
                     nub += 1
         prev = a
-    for ai, zi, l, u in pending_bin:
+    for ai, zi, lb_i, ub_i in pending_bin:
         d = nv
         nv += 1
         binaries.append(d)
@@ -356,13 +371,13 @@ def _build(net: ReluNetwork, bounds: list[tuple[np.ndarray, np.ndarray]], l0: np
         # a <= zhat - l (1 - d)  ->  a - zhat - l d <= -l
         ub_rows += [nub] * 3
         ub_cols += [ai, zi, d]
-        ub_vals += [1.0, -1.0, -l]
-        b_ub.append(-l)
+        ub_vals += [1.0, -1.0, -lb_i]
+        b_ub.append(-lb_i)
         nub += 1
         # a <= u d
         ub_rows += [nub, nub]
         ub_cols += [ai, d]
-        ub_vals += [1.0, -u]
+        ub_vals += [1.0, -ub_i]
         b_ub.append(0.0)
         nub += 1
     sidx = nv

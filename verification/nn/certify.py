@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 
 from .bab import Options, check_case, output_bounds
+from .bounds import crown_bounds, crown_rows
+from .floatsafe import input_boxes, make_objective
 from .network import NNError, ReluNetwork, atomic_write
 from .vnnlib import Case, LinCon, Property, write_vnnlib
 
@@ -150,7 +152,7 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
     from .network import check_box
 
     check_box(dlo, dhi, net.input_names)
-    opts = box_opts or Options(max_nodes=60, time_limit=30.0, samples=64)
+    opts = box_opts or Options(max_nodes=20, time_limit=30.0, samples=64)
     t0 = time.monotonic()
     names = list(certification_properties(net, dlo, dhi, u2))
     queue: list[tuple[np.ndarray, np.ndarray, frozenset[str], int]] = [(dlo, dhi, frozenset(), 0)]
@@ -169,10 +171,13 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
         examined += 1
         props = certification_properties(net, lo, hi, u2)
         now_done = set(done)
+        pending = [nm for nm in names if nm not in done]
+        quick, coeffs = _quick(net, lo, hi, [props[nm] for nm in pending])
         undecided = []
         box_cex = False
-        for nm in names:
-            if nm in done:
+        for row, nm in enumerate(pending):
+            if quick[row]:
+                now_done.add(nm)
                 continue
             bo = Options(**{**opts.to_json(), "seed": opts.seed + examined})
             r = check_case(net, props[nm].cases[0], bo)
@@ -192,8 +197,12 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
             continue
         if box_cex:  # a counterexample inside: this box is never proved, its parts may be
             violated_boxes += 1
-        w = (hi - lo) / np.where(dhi > dlo, dhi - dlo, 1.0)
-        d = int(np.argmax(w))
+        # split the dimension whose width weighs most in the undecided rows' linear bounds
+        rows = [pending.index(nm) for nm in undecided]
+        infl = np.abs(coeffs[rows]).sum(axis=0) * (hi - lo) * np.abs(_pre_scale(net))
+        if not np.any(infl > 0):
+            infl = (hi - lo) / np.where(dhi > dlo, dhi - dlo, 1.0)
+        d = int(np.argmax(infl))
         mid = float(0.5 * (lo[d] + hi[d]))
         if not (lo[d] < mid < hi[d]):
             open_boxes.append((lo, hi))
@@ -234,6 +243,32 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
                                  f"{net.digest()}); the property holds iff UNSAT")
         _write_json(os.path.join(out_dir, "certificate.json"), doc)
     return CertifyResult(doc, status, frac, proved_boxes)
+
+
+def _pre_scale(net: ReluNetwork) -> np.ndarray:
+    a, _ = net.pre_exact()
+    return np.array([float(v) for v in a])
+
+
+def _quick(net: ReluNetwork, lo: np.ndarray, hi: np.ndarray,
+           props: list[Property]) -> tuple[list[bool], np.ndarray]:
+    """One CROWN pass for all pending properties of a box: which are proved already, and the
+    rows' input coefficients (for choosing the split dimension)."""
+    if not props:
+        return [], np.zeros((0, net.n_in))
+    flo = [Fraction(float(v)) for v in lo]
+    fhi = [Fraction(float(v)) for v in hi]
+    l0, u0, xlo, xhi = input_boxes(net, flo, fhi)
+    cons = [p.cases[0].constraints[0] for p in props]
+    A = [[-a for a in c.coeffs] for c in cons]
+    c = [-k.const for k in cons]
+    obj, _ = make_objective(net, A, c, l0, u0, xlo, xhi)
+    b = crown_bounds(net, l0, u0)
+    if b is None:  # pragma: no cover - a non-empty box has bounds
+        return [False] * len(props), np.zeros((len(props), net.n_in))
+    ubs, co = crown_rows(net, b, l0, u0, obj)
+    proved = [bool(u < 0 or (k.strict and u <= 0)) for u, k in zip(ubs, cons)]
+    return proved, co
 
 
 def _write_json(path: str, doc: dict[str, Any]) -> None:

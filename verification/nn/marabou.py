@@ -16,7 +16,7 @@ __all__ = ["available", "marabou_check"]
 def available() -> tuple[bool, str]:
     """``(True, "")`` if ``maraboupy`` imports, else ``(False, why)``."""
     try:
-        import maraboupy  # noqa: F401
+        import maraboupy  # type: ignore[import-not-found]  # noqa: F401
     except ImportError as exc:
         return False, f"maraboupy is not installed ({exc}); pip install maraboupy"
     return True, ""
@@ -33,7 +33,7 @@ def marabou_check(onnx_path: str, vnnlib_path: str, timeout: int = 60) -> dict[s
     ok, why = available()
     if not ok:
         raise RuntimeError(why)
-    from maraboupy import Marabou  # type: ignore[import-not-found]
+    from maraboupy import Marabou
 
     net = Marabou.read_onnx(onnx_path)
     opts = Marabou.createOptions(timeoutInSeconds=timeout, verbosity=0)

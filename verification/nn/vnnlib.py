@@ -255,7 +255,8 @@ def parse_vnnlib(text: str, source: str = "<vnnlib>") -> Property:
     for conj in _dnf(top):
         lo: list[Fraction | None] = [None] * n_in
         hi: list[Fraction | None] = [None] * n_in
-        cons = []
+        cons: list[LinCon] = []
+        empty = False
         for _, d, strict, line in conj:
             vs = [k for k in d if k is not None]
             kinds = {k[0] for k in vs}
@@ -278,11 +279,11 @@ def parse_vnnlib(text: str, source: str = "<vnnlib>") -> Property:
                 cons.append(LinCon(tuple(co), c, strict))
             elif not kinds:
                 if (c > 0) or (c == 0 and strict):
-                    cons = None  # a false constant atom: this disjunct is empty
+                    empty = True  # a false constant atom: this disjunct is empty
                     break
             else:
                 raise r.err(line, "a constraint mixing inputs and outputs is not supported")
-        if cons is None:
+        if empty:
             continue
         for i in range(n_in):
             if lo[i] is None or hi[i] is None:
