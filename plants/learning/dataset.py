@@ -125,14 +125,19 @@ def transient_chunk(cfg: dict[str, Any], seed: int, start: int, stop: int,
             "bias": sc.bias, "streams": sc.streams}
 
 
-def _chunk_job(args: tuple[dict[str, Any], int, int, int, str]) -> tuple[int, dict[str, Any]]:
-    cfg, seed, start, stop, backend = args
+def _chunk_job(args: tuple[str, dict[str, Any], int, int, int, str, dict[str, Any]]
+               ) -> tuple[int, dict[str, Any]]:
+    kind, cfg, seed, start, stop, backend, extra = args
     from .._jit import numba_or_none
 
     nb = numba_or_none()
     if nb is not None:  # one kernel thread per worker process: the pool is the parallelism
         nb.set_num_threads(1)
-    return start, transient_chunk(cfg, seed, start, stop, backend)
+    if kind == "transient":
+        return start, transient_chunk(cfg, seed, start, stop, backend)
+    from .science import science_chunk
+
+    return start, science_chunk(cfg, seed, start, stop, backend, **extra)
 
 
 def _manifest(cfg: dict[str, Any], n: int, seed: int, chunk: int) -> dict[str, Any]:
@@ -180,11 +185,24 @@ def build_transient_dataset(
         ``out.parts`` belongs to a different run (config, seed, n or chunk), or a part is
         corrupted.
     """
+    man = _manifest(cfg, n, seed, chunk)
+    extra_meta = {"input_names": list(INPUT_NAMES), "output_names": list(OUTPUT_NAMES),
+                  "e_measure": "geodesic angle theta at T [deg]"}
+    return run_chunks("transient", cfg, n, out, man, extra_meta, _ARRAYS, {}, seed=seed,
+                      workers=workers, chunk=chunk, backend=backend, progress=progress,
+                      on_chunk=on_chunk)
+
+
+def run_chunks(kind: str, cfg: dict[str, Any], n: int, out: str | Path, man: dict[str, Any],
+               extra_meta: dict[str, Any], array_names: tuple[str, ...],
+               extra: dict[str, Any], *, seed: int, workers: int | None, chunk: int,
+               backend: str, progress: bool,
+               on_chunk: Callable[[int], None] | None = None) -> Path:
+    """The resumable, parallel chunk loop shared by the transient and science datasets."""
     if int(n) < 1 or int(chunk) < 1:
         raise DatasetError(f"n and chunk must be >= 1; got {n}, {chunk}")
     outp = Path(out)
     parts = Path(str(outp) + ".parts")
-    man = _manifest(cfg, n, seed, chunk)
     parts.mkdir(parents=True, exist_ok=True)
     mpath = parts / "manifest.json"
     if mpath.exists():
@@ -207,7 +225,7 @@ def build_transient_dataset(
         from tqdm import tqdm
 
         bar = tqdm(total=int(n), initial=sum(min(chunk, n - s) for s in done),
-                   unit="scenario", desc="transient dataset")
+                   unit="scenario", desc=f"{kind} dataset")
 
     def save(start: int, arrs: dict[str, Any]) -> None:
         atomic_write_bytes(parts / f"chunk_{start:09d}.npz", npz_bytes(arrs))
@@ -217,7 +235,8 @@ def build_transient_dataset(
         if on_chunk is not None:
             on_chunk(len(done))
 
-    jobs = [(cfg, int(seed), s, min(s + int(chunk), int(n)), backend) for s in todo]
+    jobs = [(kind, cfg, int(seed), s, min(s + int(chunk), int(n)), backend, extra)
+            for s in todo]
     nw = (os.cpu_count() or 1) if workers is None else int(workers)
     try:
         if nw <= 1 or len(jobs) <= 1:
@@ -240,13 +259,14 @@ def build_transient_dataset(
         p = parts / f"chunk_{s:09d}.npz"
         try:
             with np.load(p, allow_pickle=False) as z:
-                chunks.append({k: z[k] for k in _ARRAYS})
+                chunks.append({k: z[k] for k in array_names})
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise DatasetError(f"{p}: corrupted part ({exc}); delete it to recompute") from None
-    arrays = {k: np.concatenate([c[k] for c in chunks]) for k in _ARRAYS}
-    meta = dict(man, config=cfg, code=code_version(), input_names=list(INPUT_NAMES),
-                output_names=list(OUTPUT_NAMES), e_measure="geodesic angle theta at T [deg]",
-                content_sha256=content_sha256(arrays))
+    arrays = {k: np.concatenate([c[k] for c in chunks]) for k in array_names}
+    # the chunk size guards resumption only; the result does not depend on it
+    meta = dict({k: v for k, v in man.items() if k != "chunk"}, config=cfg,
+                code=code_version(), arrays=list(array_names),
+                content_sha256=content_sha256(arrays), **extra_meta)
     arrays["meta_json"] = np.array(json.dumps(meta, sort_keys=True))
     atomic_write_bytes(outp, npz_bytes(arrays))
     shutil.rmtree(parts, ignore_errors=True)

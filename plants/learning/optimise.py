@@ -6,7 +6,8 @@ r"""Optimisers for the tuning problems: batched simulated annealing, scipy basel
   unit box), i.e. one kernel call.  Gaussian proposals whose width shrinks geometrically
   from ``step_start`` to ``step_end``, reflected at the box; geometric temperature from the
   spread of the initial costs down to ``temp_end_ratio`` of it; the best point ever seen is
-  returned.  Each problem's random numbers come from its own generator, so a problem's
+  returned; after each iteration the worst quarter of a problem's chains restart from its
+  best point (population annealing).  Each problem's random numbers come from its own generator, so a problem's
   result does not depend on which other problems share the batch.
 * :func:`scipy_dual_annealing` — ``scipy.optimize.dual_annealing`` on one problem (one
   candidate per call: the paper's sequential SA).
@@ -83,6 +84,7 @@ def batched_sa(
     step_end: float = 0.02,
     temp_end_ratio: float = 1e-3,
     x0: FloatArray | None = None,
+    resample: float = 0.25,
 ) -> SAResult:
     """Minimise ``S = len(rngs)`` problems at once by simulated annealing.
 
@@ -100,6 +102,9 @@ def batched_sa(
         Schedules (see the module docstring).
     x0 : (S, dim), optional
         A starting point given to chain 0 of each problem (the others start uniformly).
+    resample : float
+        After every iteration the worst ``resample`` fraction of a problem's chains restart
+        from its best point so far (population annealing; 0 gives independent chains).
 
     Returns
     -------
@@ -138,6 +143,12 @@ def batched_sa(
         better = cj < best_c
         best_c = np.where(better, cj, best_c)
         best_x[better] = X[np.arange(S), j][better]
+        nr = int(resample * P)
+        if nr > 0:
+            worst = np.argsort(C, axis=1, kind="stable")[:, P - nr:]
+            rows = np.repeat(np.arange(S), nr)
+            X[rows, worst.ravel()] = best_x[rows]
+            C[rows, worst.ravel()] = best_c[rows]
         hist.append(best_c.copy())
     return SAResult(best_x, best_c, P * (int(iterations) + 1), np.array(hist))
 

@@ -65,11 +65,18 @@ class TransientProblem:
         The ``S`` scenarios.
     backend : str
         Kernel back end (``"auto"``, ``"numba"``, ``"numpy"``).
+    profile_T : bool
+        ``True`` (default): a candidate's ``T`` is not searched but chosen exactly — the run
+        is recorded anyway, so the cost is evaluated at every ``T`` of the grid and the best
+        one is taken (the decision's third coordinate is ignored).  ``False``: ``T`` is the
+        decision's third coordinate, as in the paper's SA over ``(k1, k2, T)``.
     """
 
     dim = 3
 
-    def __init__(self, cfg: dict[str, Any], scenarios: Scenarios, backend: str = "auto"):
+    def __init__(self, cfg: dict[str, Any], scenarios: Scenarios, backend: str = "auto",
+                 profile_T: bool = True):
+        self.profile_T = bool(profile_T)
         self.cfg = cfg
         self.t = cfg["transient"]
         self.sc = scenarios
@@ -123,7 +130,6 @@ class TransientProblem:
             streams=sc.streams[rep])
         self.n_evals += S * P
         self.trial_steps += S * P * self.nsteps
-        n = np.round(T.ravel() / t["dt"]).astype(np.int64)
         rec = run.rec  # (B, nsteps, 11): state before step r, torque held over it, angle
         B = rec.shape[0]
         w_all = np.concatenate([rec[:, :, 4:7], run.x_final[:, None, 4:7]], axis=1)
@@ -134,12 +140,23 @@ class TransientProblem:
         ang = np.concatenate([rec[:, :, 10], np.radians(run.err_final_deg)[:, None]], axis=1)
         q_all = np.concatenate([rec[:, :, 0:4], run.x_final[:, None, 0:4]], axis=1)
         ar = np.arange(B)
+        w = sc.w[rep]
+        n_lo = int(math.ceil(t["T_lo"] / t["dt"] - 1e-9))
+        if self.profile_T:
+            grid = np.arange(n_lo, self.nsteps + 1)
+            eg = np.degrees(ang[:, grid])
+            Jg = (w[:, :1] * Ecum[:, grid] / t["E_ref"] + w[:, 1:2] * eg / t["e_ref_deg"]
+                  + w[:, 2:3] * (grid * t["dt"])[None, :] / t["T_ref"]
+                  + t["penalty"] * np.maximum(0.0, eg / t["e_max_deg"] - 1.0))
+            n = grid[np.argmin(Jg, axis=1)]
+            T = (n * t["dt"]).reshape(S, P)
+        else:
+            n = np.round(T.ravel() / t["dt"]).astype(np.int64)
         E = Ecum[ar, n]
         e = np.degrees(ang[ar, n])
         qT = q_all[ar, n]
         wT = w_all[ar, n]
         qfT = reference_at(sc.qf[rep], sc.wf[rep], n * t["dt"])
-        w = sc.w[rep]
         cost = (w[:, 0] * E / t["E_ref"] + w[:, 1] * e / t["e_ref_deg"]
                 + w[:, 2] * T.ravel() / t["T_ref"]
                 + t["penalty"] * np.maximum(0.0, e / t["e_max_deg"] - 1.0))

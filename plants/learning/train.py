@@ -15,12 +15,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .config import config_sha256
 from .dataset import OUTPUT_NAMES, code_version
+from .errors import DatasetError
 from .model import MLPWeights, TrainResult, load_npz, save_npz, save_onnx, train_mlp
 from .sampling import INPUT_NAMES, input_domain
 
-__all__ = ["load_npz", "train_transient_predictor", "transient_floors", "write_predictor"]
+__all__ = ["load_npz", "science_floors", "train_any", "train_science_predictor",
+           "train_transient_predictor", "transient_floors", "write_predictor"]
 
 
 def transient_floors(cfg: dict[str, Any]) -> list[float]:
@@ -41,9 +45,10 @@ def train_transient_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: 
     Returns the exportable weights (with provenance in ``meta``) and the training result.
     """
     X, Y = ds["X"], ds["Y"]
+    rows = np.arange(X.shape[0])
     if feasible_only:
         keep = ds["feasible"].astype(bool)
-        X, Y = X[keep], Y[keep]
+        X, Y, rows = X[keep], Y[keep], rows[keep]
     tr = cfg["train"]
     res = train_mlp(X, Y, floors=transient_floors(cfg), hidden=tr["hidden"],
                     epochs=tr["epochs"], batch_size=tr["batch_size"], lr=tr["lr"],
@@ -55,6 +60,8 @@ def train_transient_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: 
             "config_sha256": config_sha256(cfg), "code": code_version(),
             "dataset_sha256": ds["meta"]["content_sha256"], "n_samples": int(X.shape[0]),
             "best_epoch": int(res.best_epoch),
+            "test_index": rows[res.test_idx].tolist(),
+            "test_mse_standardised": float(res.test_mse_scaled.mean()),
             "test_mse": dict(zip(OUTPUT_NAMES, map(float, res.test_mse), strict=True)),
             "e_measure": "geodesic angle theta at T [deg]",
             "units": {"inputs": "q unit scalar-first, omega rad/s, w dimensionless",
@@ -72,3 +79,44 @@ def write_predictor(w: MLPWeights, out_dir: str | Path, name: str) -> tuple[Path
     save_onnx(w, onnx_path)
     return npz, onnx_path
 
+
+
+def science_floors(cfg: dict[str, Any], law: str) -> list[float]:
+    """``output_offset`` of a science predictor: ``[0, 0, gain lower bounds...]``."""
+    return [0.0, 0.0, *cfg["science"][f"{law}_lo"]]
+
+
+def train_science_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: int = 0,
+                            ) -> tuple[MLPWeights, TrainResult]:
+    """Fit a science f_θ (17 → 2 + d: ``[E, e, gains]``) on a science dataset."""
+    law = ds["meta"]["kind"].split("-", 1)[1]
+    tr = cfg["train"]
+    res = train_mlp(ds["X"], ds["Y"], floors=science_floors(cfg, law), hidden=tr["hidden"],
+                    epochs=tr["epochs"], batch_size=tr["batch_size"], lr=tr["lr"],
+                    weight_decay=tr["weight_decay"], val_fraction=tr["val_fraction"],
+                    test_fraction=tr["test_fraction"], patience=tr["patience"],
+                    optimizer=tr["optimizer"], seed=seed)
+    X = ds["X"]
+    span = X.max(axis=0) - X.min(axis=0)
+    meta = {"kind": f"science-{law}", "seed": int(seed), "train": tr,
+            "config_sha256": config_sha256(cfg), "code": code_version(),
+            "dataset_sha256": ds["meta"]["content_sha256"], "n_samples": int(X.shape[0]),
+            "best_epoch": int(res.best_epoch), "test_index": res.test_idx.tolist(),
+            "test_mse": dict(zip(ds["meta"]["output_names"], map(float, res.test_mse),
+                                 strict=True)),
+            "test_mse_standardised": float(res.test_mse_scaled.mean()),
+            "domain": "bounding box of the science dataset's inputs (+1 % margin)"}
+    w = MLPWeights.from_module(res.model, ds["meta"]["input_names"], ds["meta"]["output_names"],
+                               X.min(axis=0) - 0.01 * span, X.max(axis=0) + 0.01 * span, meta)
+    return w, res
+
+
+def train_any(ds: dict[str, Any], cfg: dict[str, Any], *, seed: int = 0,
+              ) -> tuple[MLPWeights, TrainResult]:
+    """Train the predictor that fits the dataset's kind (transient or science-smc/pd)."""
+    kind = ds["meta"].get("kind", "")
+    if kind == "transient":
+        return train_transient_predictor(ds, cfg, seed=seed)
+    if kind in ("science-smc", "science-pd"):
+        return train_science_predictor(ds, cfg, seed=seed)
+    raise DatasetError(f"dataset kind {kind!r} has no predictor")
