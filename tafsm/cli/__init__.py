@@ -35,6 +35,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "audit",
     "closedloop",
     "nn",
+    "learn",
 )
 
 
