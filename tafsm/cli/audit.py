@@ -27,10 +27,136 @@ SECTION_PROVIDERS: tuple[str, ...] = (
 )
 
 
+_TIMING_KEYS = ("stats", "seconds", "elapsed", "wall", "peak_mib", "started", "finished")
+
+
+def _untimed(x: Any) -> Any:
+    """``x`` without timing entries (keys named like ``seconds`` / ``stats``), recursively."""
+    if isinstance(x, dict):
+        return {k: _untimed(v) for k, v in x.items()
+                if not any(t == k or k.endswith("_" + t) for t in _TIMING_KEYS)}
+    if isinstance(x, list):
+        return [_untimed(v) for v in x]
+    return x
+
+
+def _read_json(path: str, what: str) -> dict[str, Any]:
+    import json
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except OSError as exc:
+        raise UsageError(f"{what} {path}: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise UsageError(f"{what} {path}: not JSON: {exc}") from None
+    if not isinstance(doc, dict):
+        raise UsageError(f"{what} {path}: not a JSON object")
+    return doc
+
+
+def nn_section(path: str, net: Any) -> dict[str, Any]:
+    """The f_θ certification (``certificate.json`` of ``tafsm nn certify --out DIR``, or that
+    folder) as an audit section; the VNN-LIB properties next to it are carried as files."""
+    import os
+
+    from verification.audit.canon import dumps
+    from verification.nn.certify import CERT_FORMAT
+
+    if os.path.isdir(path):
+        path = os.path.join(path, "certificate.json")
+    doc = _read_json(path, "--nn-certificate")
+    if doc.get("format") != CERT_FORMAT:
+        raise UsageError(f"--nn-certificate {path}: format {doc.get('format')!r}, expected "
+                         f"{CERT_FORMAT!r}")
+    lo_hi = doc.get("u2_interval")
+    decl = {p.name: (p.lo, p.hi) for p in net.params}
+    if "u2" in decl and isinstance(lo_hi, list) and len(lo_hi) == 2 and not (
+            decl["u2"][0] <= int(lo_hi[0]) <= int(lo_hi[1]) <= decl["u2"][1]):
+        raise UsageError(f"--nn-certificate {path}: u2 interval {lo_hi} is outside the model's "
+                         f"declared range {list(decl['u2'])}")
+    status = str(doc.get("status"))
+    st = status if status in ("PROVED", "VIOLATED", "UNKNOWN") else "UNKNOWN"
+    ev = _untimed(doc)
+    files = {"certificate.json": dumps(ev)}
+    props = os.path.join(os.path.dirname(path), "props")
+    if os.path.isdir(props):
+        for f in sorted(os.listdir(props)):
+            if f.endswith(".vnnlib"):
+                with open(os.path.join(props, f), encoding="utf-8") as fh:
+                    files[f"props/{f}"] = fh.read()
+    common = {"network_sha256": doc.get("network_sha256"), "domain": doc.get("domain"),
+              "fraction_proved": doc.get("fraction_proved"),
+              "boxes_open": doc.get("boxes_open"),
+              "counterexamples": doc.get("counterexamples"), "reason": doc.get("reason")}
+    return {
+        "schema": "tafsm-audit-section/1", "id": "nn-certification",
+        "title": "f_θ certification (ReLU network bounds)", "kind": "nn-certification",
+        "status": st,
+        "summary": (f"The learned transient predictor f_θ (network sha256 "
+                    f"{str(doc.get('network_sha256'))[:16]}...) is {status} on its input domain "
+                    f"for the u2 interval {lo_hi} handed to the supervisor; fraction of the "
+                    f"domain proved: {doc.get('fraction_proved')}.  Re-check: tafsm nn check on "
+                    "the VNN-LIB properties under sections/nn-certification/props."),
+        "items": [
+            {"id": "NN-T", "claim": str(doc.get("T_property")), "status": st,
+             "elements": ["u2"] if "u2" in decl else [], "evidence": {**common,
+                                                                     "u2_interval": lo_hi}},
+            {"id": "NN-gains", "claim": str(doc.get("gain_property")), "status": st,
+             "evidence": common},
+        ],
+        "files": files,
+    }
+
+
+def smc_section(paths: list[str], net: Any) -> dict[str, Any]:
+    """Closed-loop SMC evidence documents (``tafsm closedloop smc --out FILE``) as a section.
+    An estimate is INFO (a statistic, not a proof); an SPRT decision is PASSED / FAILED; a run
+    whose trace does not conform to the supervisor model makes the item FAILED."""
+    from verification.audit.canon import dumps, sha256_bytes
+
+    items = []
+    for i, p in enumerate(paths):
+        doc = _read_json(p, "--smc")
+        if doc.get("kind") != "smc":
+            raise UsageError(f"--smc {p}: not an SMC evidence document (kind {doc.get('kind')!r})")
+        if doc.get("model_sha256") not in (None, net.sha256()):
+            raise UsageError(f"--smc {p}: the campaign ran on another model "
+                             f"(sha256 {str(doc.get('model_sha256'))[:16]}...)")
+        st = "INFO"
+        sprt = doc.get("sprt")
+        if isinstance(sprt, dict) and sprt.get("decision") in ("accept", "reject"):
+            st = "PASSED" if sprt["decision"] == "accept" else "FAILED"
+        if doc.get("nonconforming_runs"):
+            st = "FAILED"
+        lo_hi = doc.get("interval")
+        claim = (f"{doc.get('query')}: estimate {doc.get('estimate')}, "
+                 f"{doc.get('confidence')} Clopper-Pearson interval {lo_hi}, "
+                 f"{doc.get('runs')} run(s)")
+        ev = _untimed({k: v for k, v in doc.items() if k != "runs_detail"})
+        ev["runs_detail_sha256"] = sha256_bytes(dumps(doc.get("runs_detail")).encode())
+        items.append({"id": f"SMC-{i + 1}", "claim": claim, "status": st, "evidence": ev})
+    worst = "FAILED" if any(it["status"] == "FAILED" for it in items) else (
+        "PASSED" if items and all(it["status"] == "PASSED" for it in items) else "INFO")
+    return {"schema": "tafsm-audit-section/1", "id": "closed-loop-smc",
+            "title": "Closed loop: statistical model checking", "kind": "smc", "status": worst,
+            "summary": "Supervisor ⇄ plant co-simulation campaigns (plants.closedloop): "
+                       "probability estimates with exact Clopper-Pearson intervals, sequential "
+                       "tests, and the conformance of every run's trace to the supervisor.",
+            "items": items, "files": {}}
+
+
 def _sections(a: argparse.Namespace, net: Any, params: dict[str, int]
               ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     docs: list[dict[str, Any]] = []
     notes: list[dict[str, Any]] = []
+    if a.nn_certificate:
+        docs.append(nn_section(a.nn_certificate, net))
+        notes.append({"provider": "--nn-certificate", "included": True,
+                      "file": a.nn_certificate})
+    if a.smc:
+        docs.append(smc_section(list(a.smc), net))
+        notes.append({"provider": "--smc", "included": True, "files": list(a.smc)})
     if a.no_sections:
         return docs, [{"provider": p, "included": False, "why": "--no-sections"}
                       for p in SECTION_PROVIDERS]
@@ -130,7 +256,7 @@ def cmd_audit_diff(a: argparse.Namespace) -> int:
 
 
 _RUN_ONLY = ("out", "param", "time_limit", "no_robustness", "no_synthesis", "no_sections",
-             "quiet")
+             "quiet", "nn_certificate", "smc")
 _CHECK_ONLY = ("model", "solvers")
 
 
@@ -141,7 +267,7 @@ def cmd_dispatch(a: argparse.Namespace) -> int:
     rest = list(a.rest)
     defaults = {"out": None, "param": None, "time_limit": None, "no_robustness": False,
                 "no_synthesis": False, "no_sections": False, "quiet": False, "model": None,
-                "solvers": None, "workers": None}
+                "solvers": None, "workers": None, "nn_certificate": None, "smc": None}
 
     def refuse(names: tuple[str, ...], mode: str) -> None:
         for n in names:
@@ -196,6 +322,11 @@ def register(sub: Any) -> None:
     g.add_argument("--no-synthesis", action="store_true")
     g.add_argument("--no-sections", action="store_true",
                    help="do not ask the f_theta / closed-loop providers for sections")
+    g.add_argument("--nn-certificate", default=None, metavar="CERT.json|DIR",
+                   help="include the f_θ certification written by tafsm nn certify --out DIR")
+    g.add_argument("--smc", action="append", metavar="FILE.json",
+                   help="include a closed-loop SMC evidence document (tafsm closedloop smc "
+                   "--out FILE); repeatable")
     g.add_argument("--quiet", action="store_true")
     c = s.add_argument_group("audit check DIR")
     c.add_argument("--model", default=None, help="current model source to compare with "

@@ -165,3 +165,55 @@ def test_diff_names_verdicts_evidence_and_elements(vtxo_audit, tmp_path):
     (other / "evidence.json").write_text(canon.dumps(new), encoding="utf-8")
     assert main(["audit", "diff", vtxo_audit, vtxo_audit]) == 0
     assert main(["audit", "diff", vtxo_audit, str(other), "--json"]) == 1
+
+
+def test_nn_certificate_becomes_a_section(tmp_path):
+    """A real (tiny) f_θ certification through the CLI adapter: section, files, no timings."""
+    import numpy as np
+
+    from tafsm.cli._common import UsageError
+    from tafsm.cli.audit import nn_section
+    from tafsm.missions import get_model
+    from verification.nn.certify import certify
+    from verification.nn.network import Layer, ReluNetwork
+
+    w = np.zeros((5, 17))
+    w[4, 0] = 4.0  # T = 48 + 4 x0 on the unit box: inside (7, 72]
+    net = ReluNetwork([Layer(w, np.array([0.0, 0.0, 1.0, 1.0, 48.0]), False)],
+                      pre=[("sub", np.zeros(17)), ("div", np.ones(17))],
+                      post=[("mul", np.ones(5)), ("add", np.zeros(5))],
+                      output_names=["E_J", "e_deg", "k1", "k2", "T_s"],
+                      domain=(-np.ones(17), np.ones(17)))
+    res = certify(net, (8, 72), net.domain, str(tmp_path / "nn"), max_boxes=4)
+    assert res.status == "PROVED"
+    s = validate_section(nn_section(str(tmp_path / "nn"), get_model("vtxo")))
+    assert s["status"] == "PROVED" and [i["id"] for i in s["items"]] == ["NN-T", "NN-gains"]
+    assert "sections/nn-certification/props/T_high.vnnlib" in s["files"]
+    assert "stats" not in json.loads(s["_files"]["certificate.json"])
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "something-else"}', encoding="utf-8")
+    with pytest.raises(UsageError, match="format"):
+        nn_section(str(bad), get_model("vtxo"))
+
+
+def test_smc_document_becomes_a_section(tmp_path):
+    from tafsm.cli._common import UsageError
+    from tafsm.cli.audit import smc_section
+    from tafsm.missions import get_model
+
+    net = get_model("vtxo")
+    doc = {"kind": "smc", "query": "Pr[<= 100](<> Mission.Science)", "estimate": 1.0,
+           "interval": [0.4, 1.0], "confidence": 0.95, "runs": 4, "successes": 4,
+           "failed_runs": 0, "nonconforming_runs": 0, "model_sha256": net.sha256(),
+           "stats": {"seconds": 3.2}, "runs_detail": [{"index": 0, "satisfied": True}]}
+    p = tmp_path / "smc.json"
+    p.write_text(json.dumps(doc), encoding="utf-8")
+    s = validate_section(smc_section([str(p)], net))
+    assert s["status"] == "INFO" and "stats" not in s["items"][0]["evidence"]
+    doc["nonconforming_runs"] = 1  # a run whose trace the supervisor model refuses
+    p.write_text(json.dumps(doc), encoding="utf-8")
+    assert smc_section([str(p)], net)["status"] == "FAILED"
+    doc["model_sha256"] = "0" * 64
+    p.write_text(json.dumps(doc), encoding="utf-8")
+    with pytest.raises(UsageError, match="another model"):
+        smc_section([str(p)], net)
