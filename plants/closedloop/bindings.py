@@ -12,13 +12,14 @@ A :class:`Bindings` is built from a plain mapping (JSON-able, see :data:`VTXO_BI
 Phase fields
 ------------
 ``law``
-    ``"lyapunov"``, ``"smc"``, ``"pd"`` (attitude laws of :mod:`plants.controllers.attitude`)
-    or ``"none"`` (the plant is not integrated; requires ``rate = "skip"``).
+    ``"lyapunov"``, ``"smc"``, ``"pd"`` (attitude laws of :mod:`plants.controllers.attitude`),
+    ``"auv_smc"`` (the AUV pair's SMC, ``"vehicle": "auv-pair"``) or ``"none"`` (the plant is not integrated; requires ``rate = "skip"``).
 ``gains``
     A key asked of the gain source (:mod:`plants.closedloop.gains`).
 ``target``
     ``"current"`` (keep the pointing target) or ``"next"`` (on entry, point at the target
-    numbered by the supervisor variable ``target_var``).
+    numbered by the supervisor variable ``target_var``); for the AUV pair
+    ``"waypoint:N,E,D"`` (the leader's waypoint, NED, m).
 ``rate``
     How plant time advances in the phase: ``"full"`` (every control step ``dt``),
     ``"coarse:N"`` (steps of ``N dt`` under the same law), ``"window:S"`` (full rate for the
@@ -57,9 +58,11 @@ from .errors import BindingError
 __all__ = ["LAWS", "SIGNALS", "VTXO_BINDINGS", "Bindings", "EventRule", "PhaseBinding"]
 
 #: Attitude law names -> kernel law ids (:mod:`plants.controllers.attitude`).
-LAWS = {"pd": 0, "smc": 1, "lyapunov": 2, "none": -1}
+LAWS = {"pd": 0, "smc": 1, "lyapunov": 2, "none": -1, "auv_smc": -2}
 #: Plant signals an event rule or an envelope may watch.
-SIGNALS = ("pointing_deg", "range_error_m")
+SIGNALS = ("pointing_deg", "range_error_m", "formation_error_m")
+#: Vehicles the runner can drive.
+VEHICLES = ("spacecraft", "auv-pair")
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,7 @@ class Bindings:
     envelopes: dict[str, Any] = field(default_factory=dict)
     relpos: dict[str, Any] = field(default_factory=dict)
     raw: dict[str, Any] = field(default_factory=dict)
+    vehicle: str = "spacecraft"
 
     def phase(self, location: str) -> PhaseBinding:
         """The binding of ``location``; :class:`BindingError` if there is none."""
@@ -160,7 +164,8 @@ class Bindings:
         """
         if not isinstance(d, Mapping):
             raise BindingError("bindings must be a mapping")
-        known = {"process", "dt", "target_var", "phases", "events", "envelopes", "relpos"}
+        known = {"process", "dt", "target_var", "phases", "events", "envelopes", "relpos",
+                 "vehicle"}
         extra = sorted(set(d) - known)
         if extra:
             raise BindingError(f"bindings: unknown field(s) {', '.join(extra)}")
@@ -185,9 +190,9 @@ class Bindings:
             if pb.law not in LAWS:
                 raise BindingError(f"phases.{loc}.law: {pb.law!r} is not one of "
                                    f"{', '.join(sorted(LAWS))}")
-            if pb.target not in ("current", "next"):
-                raise BindingError(f"phases.{loc}.target: {pb.target!r} is not 'current' or "
-                                   "'next'")
+            if pb.target not in ("current", "next") and not _is_waypoint(pb.target):
+                raise BindingError(f"phases.{loc}.target: {pb.target!r} is not 'current', "
+                                   "'next' or 'waypoint:N,E,D' (metres)")
             kind, _ = pb.rate_kind()
             if pb.law == "none" and kind != "skip" and not pb.terminal:
                 raise BindingError(f"phases.{loc}: law 'none' needs rate 'skip'")
@@ -210,10 +215,29 @@ class Bindings:
                     and rule.for_s >= 0):
                 raise BindingError(f"events[{i}]: above and for_s must be finite, for_s >= 0")
             events.append(rule)
-        return cls(process=str(d.get("process", "")), dt=dt,
+        vehicle = str(d.get("vehicle", "spacecraft"))
+        if vehicle not in VEHICLES:
+            raise BindingError(f"bindings.vehicle: {vehicle!r} is not one of "
+                               f"{', '.join(VEHICLES)}")
+        for loc, pb in phases.items():
+            auv_law = pb.law == "auv_smc"
+            if pb.law != "none" and auv_law != (vehicle == "auv-pair"):
+                raise BindingError(f"phases.{loc}.law: {pb.law!r} does not drive a {vehicle}")
+        return cls(process=str(d.get("process", "")), dt=dt, vehicle=vehicle,
                    target_var=d.get("target_var"), phases=phases, events=events,
                    envelopes=dict(d.get("envelopes", {})), relpos=dict(d.get("relpos", {})),
                    raw=copy.deepcopy(dict(d)))
+
+
+def _is_waypoint(target: str) -> bool:
+    kind, _, arg = target.partition(":")
+    if kind != "waypoint":
+        return False
+    try:
+        v = [float(x) for x in arg.split(",")]
+    except ValueError:
+        return False
+    return len(v) == 3 and all(math.isfinite(x) for x in v)
 
 
 #: The VTXO mission's bindings (docs/closed-loop.md explains every entry).

@@ -78,14 +78,16 @@ def _context(spec: CampaignSpec) -> tuple[Any, Any, Any, Any]:
     key = spec.sha256()
     hit = _CACHE.get(key)
     if hit is None:
-        from tafsm.loader import load_model
-
-        from .bindings import VTXO_BINDINGS, Bindings
+        from . import mission
+        from .bindings import Bindings
         from .query import parse_query
         from .scenario import ScenarioConfig
 
-        net = load_model(spec.model)
-        b = Bindings.from_dict(VTXO_BINDINGS if spec.bindings is None else spec.bindings)
+        net, default = mission(spec.model)
+        decl = spec.bindings if spec.bindings is not None else default
+        if decl is None:
+            raise CampaignError(f"model {spec.model!r} has no default bindings; give them")
+        b = Bindings.from_dict(decl)
         kw: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v
                               for k, v in spec.config.items()}
         cfg = ScenarioConfig(**kw)

@@ -88,20 +88,25 @@ def replay_run(net: Network, run: Any) -> dict[str, Any]:
     return replay_records(net, run.params, run.supervisor_records())
 
 
-def _bound(v: Any, params: Mapping[str, int]) -> Fraction:
+def _bound(v: Any, params: Mapping[str, Any]) -> Fraction:
     if isinstance(v, str) and v in params:
         return Fraction(params[v])
-    return Fraction(str(v))
+    try:
+        return Fraction(str(v))
+    except ValueError:
+        raise ValueError(f"envelope bound {v!r} is neither a number nor a parameter or "
+                         "constant of the model") from None
 
 
-def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None,
+                    net: Network | None = None) -> dict[str, Any]:
     """Check the run's phases against the declared envelopes (default: the run's bindings').
 
     Envelope declarations: ``pointing_deg`` / ``range_error_m`` ``{"in": [...], "max": x}``
     (every control step of those phases), ``alignment_deg`` ``{"at_exit": [...], "max": x}``
     (error when those phases end; a phase cut short by the time bound or a failure is not
     judged), ``energy_J`` ``{"per_phase": {loc: J}}``, ``phase_s``
-    ``{loc: seconds or parameter name}``.
+    ``{loc: seconds, or a parameter or (with ``net``) scalar constant of the model}``.
     """
     env = dict(run.bindings.get("envelopes", {}) if envelopes is None else envelopes)
     checks: list[dict[str, Any]] = []
@@ -125,10 +130,11 @@ def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None) -> dic
                            else frac_str(first["value"]))})
 
     for name, field_ in (("pointing_deg", "max_pointing_deg"),
-                         ("range_error_m", "max_range_error_m")):
+                         ("range_error_m", "max_range_error_m"),
+                         ("formation_error_m", "max_formation_error_m")):
         if name in env:
             e = env[name]
-            rows = [(p[field_], p, p.get("first_envelope_exceed") or p["t_enter"]
+            rows = [(p.get(field_), p, p.get("first_envelope_exceed") or p["t_enter"]
                      if name == "pointing_deg" else p["t_enter"])
                     for p in run.phases if p["location"] in e.get("in", [])]
             add(name, float(e["max"]), rows)
@@ -143,8 +149,11 @@ def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None) -> dic
             rows = [(p["energy_J"], p, p["t_exit"]) for p in run.phases if p["location"] == loc]
             add(f"energy_J[{loc}]", float(budget), rows)
     if "phase_s" in env:
+        names: dict[str, Any] = dict(run.params)
+        if net is not None:
+            names.update({c.name: c.value for c in net.consts if isinstance(c.value, int)})
         for loc, b in sorted(dict(env["phase_s"]).items()):
-            bound = _bound(b, run.params)
+            bound = _bound(b, names)
             rows = [(parse_frac(p["duration_s"]), p, p["t_exit"]) for p in run.phases
                     if p["location"] == loc]
             add(f"phase_s[{loc}]", bound, rows)
@@ -154,6 +163,6 @@ def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None) -> dic
 def conformance(net: Network, run: Any) -> dict[str, Any]:
     """Trace replay + envelopes + completeness; ``conforms`` only when all three pass."""
     rp = replay_run(net, run)
-    ev = check_envelopes(run)
+    ev = check_envelopes(run, net=net)
     return {"conforms": bool(run.complete and rp["ok"] and ev["ok"]), "complete": run.complete,
             "replay": rp, "envelopes": ev}

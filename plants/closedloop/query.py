@@ -7,7 +7,8 @@ unit, exact).  Formulas are parsed by a small recursive-descent parser (no ``eva
     φ := φ imply φ | φ || φ | φ && φ | ! φ | ( φ ) | true | false | atom
     atom := P.L                       (process P is in location L)
           | P.v  OP  integer          (a variable of the model)
-          | signal  OP  number        (pointing_deg, range_error_m, energy_J)
+          | signal  OP  number        (pointing_deg, range_error_m, formation_error_m,
+                                       energy_J)
           | event   OP  integer       (how many times an input event was raised so far)
     OP := < | <= | == | != | >= | >     (also: and, or, not)
 
@@ -40,6 +41,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
 from tafsm.exact import parse_frac
 from tafsm.ir import Network
 
@@ -48,7 +51,7 @@ from .errors import QueryError
 __all__ = ["SIGNAL_NAMES", "Query", "evaluate", "observations", "parse_query"]
 
 #: Plant signals a query may compare.
-SIGNAL_NAMES = ("pointing_deg", "range_error_m", "energy_J")
+SIGNAL_NAMES = ("pointing_deg", "range_error_m", "formation_error_m", "energy_J")
 
 _TOKEN = re.compile(r"\s*(?:(?P<num>\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)"
                     r"|(?P<name>[A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*)?)"
@@ -306,7 +309,7 @@ def observations(run: Any, samples: bool = True) -> list[dict[str, Any]]:
         locs, vars_ = state_at[si][1], state_at[si][2]
         energy += float(p["energy_J"])
         sig = {"pointing_deg": p["max_pointing_deg"], "range_error_m": p["max_range_error_m"],
-               "energy_J": energy}
+               "formation_error_m": p.get("max_formation_error_m"), "energy_J": energy}
         out.append({"t": t0, "t_exit": t1, "locations": locs, "vars": vars_,
                     "signals": sig, "counts": dict(counts)})
     if samples and out:
@@ -315,6 +318,7 @@ def observations(run: Any, samples: bool = True) -> list[dict[str, Any]]:
 
         t = run.samples["t"]
         pv = run.samples["pointing_deg"]
+        fv = run.samples.get("formation_error_m", np.full(len(t), np.nan))
         starts = [float(o["t"]) for o in out]
         phase_obs = list(out)
         for k in range(len(t)):
@@ -322,7 +326,9 @@ def observations(run: Any, samples: bool = True) -> list[dict[str, Any]]:
             o = phase_obs[j]
             out.append({"t": Fraction(float(t[k])), "locations": o["locations"],
                         "vars": o["vars"], "counts": o["counts"],
-                        "signals": {"pointing_deg": float(pv[k])}})
+                        "signals": {"pointing_deg": float(pv[k]),
+                                    "formation_error_m": None if np.isnan(fv[k])
+                                    else float(fv[k])}})
     # the final state (after the last event/edge)
     if recs:
         last = recs[-1]

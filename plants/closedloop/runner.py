@@ -54,6 +54,7 @@ from tafsm.runtime import Supervisor, to_time
 from ..errors import PlantsError
 from ..spacecraft import inertia_components
 from ._kernel import SegmentParams, SegmentState, resolve_backend, run_segment
+from .auv import AUVPair
 from .bindings import LAWS, VTXO_BINDINGS, Bindings, PhaseBinding
 from .errors import BindingError
 from .gains import FixedGains, GainContext, GainSource, PhaseGains
@@ -213,6 +214,9 @@ class _Loop:
         self.plant_steps = 0
         self.visits: dict[str, int] = {}
         self.cur: dict[str, Any] | None = None
+        self.auv: AUVPair | None = None
+        if bindings.vehicle == "auv-pair":
+            self.auv = AUVPair(seed=scenario.seed, dt=float(bindings.dt))
         rp = dict(bindings.relpos)
         self.relpos: RelPosChannel | None = None
         if rp.get("enabled"):
@@ -274,8 +278,10 @@ class _Loop:
             except (KeyError, TypeError):
                 raise self.fail("no-binding", obj, f"{self.proc}.{self.b.target_var} = {obj} "
                                 f"names no science target") from None
+        if self.auv is not None and pb.target.startswith("waypoint:"):
+            self.auv.waypoint = np.array([float(v) for v in pb.target[9:].split(",")])
         g: PhaseGains | None = None
-        if pb.law != "none":
+        if pb.law not in ("none", "auv_smc"):
             ctx = GainContext(tuple(self.plant.x[:4]), tuple(self.plant.x[4:]),
                               tuple(self.qf), (0.0, 0.0, 0.0))
             try:
@@ -317,6 +323,11 @@ class _Loop:
                            "gains_source": None if g is None else g.source,
                            "entry_pointing_deg": _err_deg(self.plant.x, self.qf),
                            "truncated": False}
+        if self.auv is not None:
+            self.cur["rec"]["entry_formation_error_m"] = self.auv.formation_error()
+            self.cur["energy0"] = self.auv.energy
+            self.cur["fe_max"] = None
+            self.auv.count = 0
 
     def close_phase(self) -> None:
         c = self.cur
@@ -331,6 +342,11 @@ class _Loop:
         rec["exit_pointing_deg"] = _err_deg(self.plant.x, self.qf)
         rec["first_envelope_exceed"] = c["k_env"]
         rec["max_range_error_m"] = c["rp_max"]
+        if self.auv is not None:
+            rec["energy_J"] = self.auv.energy - c["energy0"]
+            rec["max_formation_error_m"] = c["fe_max"]
+            rec["exit_formation_error_m"] = self.auv.formation_error()
+            rec["max_pointing_deg"] = rec["exit_pointing_deg"] = None
         self.phases.append(rec)
         self.log("phase", **rec)
         self.cur = None
@@ -358,6 +374,8 @@ class _Loop:
     def advance(self, t_stop: Fraction) -> tuple[Fraction, str, str, float] | None:
         """Advance the plant to ``t_stop``; an event fired before it -> (time, event,
         signal, value)."""
+        if self.auv is not None:
+            return self._advance_auv(t_stop)
         c = self.cur
         assert c is not None
         pb: PhaseBinding = c["pb"]
@@ -413,7 +431,7 @@ class _Loop:
                 t = float(t_begin) + r.rec[:, 0] * hf
                 self.samples.append(np.column_stack([
                     t, np.degrees(r.rec[:, 11]), r.rec[:, 8:11], r.rec[:, 5:8],
-                    np.full(t.size, float(self._loc_index(loc)))]))
+                    np.full(t.size, float(self._loc_index(loc))), np.full(t.size, np.nan)]))
             if r.max_err_rad == r.max_err_rad:
                 m = math.degrees(r.max_err_rad)
                 c["max_err"] = m if c["max_err"] is None else max(c["max_err"], m)
@@ -438,6 +456,53 @@ class _Loop:
                 return te, rule.event, "pointing_deg", float("nan") if err is None else err
             if rp_fire is not None and rp_rule is not None:
                 return rp_fire[0], rp_rule.event, "range_error_m", rp_fire[1]
+        return None
+
+    def _advance_auv(self, t_stop: Fraction) -> tuple[Fraction, str, str, float] | None:
+        """The AUV pair's plant advance (same grid, holds and faults as the spacecraft's)."""
+        c = self.cur
+        auv = self.auv
+        assert c is not None and auv is not None
+        pb: PhaseBinding = c["pb"]
+        loc = pb.location
+        h: Fraction = c["h"]
+        rules = self.b.rules_in(loc, "formation_error_m")
+        rule = min(rules, key=lambda r: r.above) if rules else None
+        thr = rule.above if rule else -1.0
+        hold = math.ceil(rule.for_s / float(h) - 1e-9) if rule else 0
+        rec_every = max(1, round(self.record_dt / float(h)))
+        while self.tp < t_stop:
+            on, nxt = self._is_active(self.tp)
+            seg_end = t_stop if nxt is None else min(t_stop, nxt)
+            if not on:
+                self.tp = seg_end
+                continue
+            n = math.ceil((seg_end - self.tp) / h)
+            auv.force = np.zeros(3)
+            for fa, fb, tq, _ in c["faults"]:
+                if fa <= self.tp < fb:
+                    auv.force = auv.force + tq
+            k = 0
+            status = 0
+            while k < n and status == 0:
+                m = min(rec_every - (self.plant_steps % rec_every), n - k)
+                status, done, mx = auv.advance(m, thr, hold)
+                k += done
+                self.plant_steps += done
+                c["steps"] += done
+                c["fe_max"] = mx if c["fe_max"] is None else max(c["fe_max"], mx)
+                tt = float(self.tp + k * h)
+                self.samples.append(np.array([[
+                    tt, auv.attitude_error_deg(), *auv.tau[1, 0:3], *auv.x[1, 10:13],
+                    float(self._loc_index(loc)), auv.formation_error()]]))
+            self.tp = self.tp + k * h
+            if status in (2, 3):
+                self.sup_time_to(self.tp)
+                kind = "non-finite" if status == 2 else "diverged"
+                raise self.fail(kind, _finite_list(auv.x), f"AUV pair {kind} at plant step "
+                                f"{self.plant_steps} (t = {frac_str(self.tp)} s) in {loc}")
+            if status == 1 and rule is not None:
+                return self.tp, rule.event, "formation_error_m", auv.formation_error()
         return None
 
     def _relpos_run(self, t_until: Fraction, rule: Any) -> tuple[Fraction, float] | None:
@@ -619,9 +684,9 @@ def simulate(
            "complete": failure is None, "ended": ended,
            "failure": None if failure is None else failure.to_json()}
     loop.trace.append(end)
-    smp = (np.concatenate(loop.samples) if loop.samples else np.zeros((0, 12)))
+    smp = (np.concatenate(loop.samples) if loop.samples else np.zeros((0, 10)))
     samples = {"t": smp[:, 0], "pointing_deg": smp[:, 1], "tau": smp[:, 2:5],
-               "w": smp[:, 5:8], "phase": smp[:, 8]}
+               "w": smp[:, 5:8], "phase": smp[:, 8], "formation_error_m": smp[:, 9]}
     return ClosedLoopRun(
         model=network.name, model_sha256=str(loop.sup.records[0]["model_sha256"]),
         params=dict(sorted(loop.sup.system.params.items())), seed=sc.seed,

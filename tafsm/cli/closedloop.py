@@ -23,11 +23,19 @@ from ._common import (
 _INPUT_FAILURES = ("no-binding", "undeclared-event", "gains")
 
 
-def _bindings(a: argparse.Namespace) -> dict[str, Any]:
-    import copy
+def _mission(a: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
+    """The model and its bindings (``--bindings``, or the mission's default ones)."""
+    from plants.closedloop import mission
 
-    from plants.closedloop.bindings import VTXO_BINDINGS
+    if a.model == "auv-formation":
+        net, default = mission(a.model)
+    else:
+        net = load_model(a.model)
+        default = mission("vtxo")[1] if net.name == "vtxo" else None
+    return net, _bindings(a, default)
 
+
+def _bindings(a: argparse.Namespace, default: dict[str, Any] | None) -> dict[str, Any]:
     if a.bindings:
         try:
             with open(a.bindings, encoding="utf-8") as fh:
@@ -37,9 +45,11 @@ def _bindings(a: argparse.Namespace) -> dict[str, Any]:
         except json.JSONDecodeError as exc:
             raise UsageError(f"--bindings {a.bindings}:{exc.lineno}:{exc.colno}: {exc.msg}"
                              ) from None
+    elif default is None:
+        raise UsageError(f"model {a.model}: no default bindings; give --bindings FILE.json")
     else:
-        b = copy.deepcopy(VTXO_BINDINGS)
-    if getattr(a, "science_law", None) == "pd":
+        b = default
+    if getattr(a, "science_law", None) == "pd" and b.get("vehicle", "spacecraft") != "auv-pair":
         try:
             b["phases"]["Science"].update(law="pd", gains="science_pd")
         except (KeyError, AttributeError):
@@ -97,8 +107,7 @@ def cmd_simulate(a: argparse.Namespace) -> int:
     from plants.closedloop.conformance import conformance
     from plants.closedloop.runner import simulate, write_json_atomic
 
-    net = load_model(a.model)
-    b = _bindings(a)
+    net, b = _mission(a)
     if a.seed < 0:
         raise UsageError("--seed must be >= 0")
     run = simulate(net, bindings=b, params=parse_params(a.param), seed=a.seed,
@@ -124,9 +133,10 @@ def cmd_simulate(a: argparse.Namespace) -> int:
     else:
         for p in run.phases:
             mx = p["max_pointing_deg"]
+            fe = p.get("max_formation_error_m")
+            err = ("-" if mx is None else f"{mx:.4f}°") if fe is None else f"{fe:.4f} m"
             print(f"t={p['t_enter']:>12} s  {p['location']:<16} obj={p['obj']}  "
-                  f"{p['law']:<8} dur={p['duration_s']:>10} s  "
-                  f"max err={'-' if mx is None else f'{mx:.4f}°':>10}  "
+                  f"{p['law']:<8} dur={p['duration_s']:>10} s  max err={err:>10}  "
                   f"E={p['energy_J']:.3g} J")
         for e in run.events:
             print(f"event {e['event']} at t={e['time']} s ({e['signal']} = {e['value']:.4g})")
@@ -160,7 +170,7 @@ def cmd_smc(a: argparse.Namespace) -> int:
     from plants.closedloop.runner import write_json_atomic
     from plants.closedloop.scenario import ScenarioConfig
 
-    net = load_model(a.model)
+    net, b = _mission(a)
     try:
         q = parse_query(a.query, net)
     except ClosedLoopError as exc:
@@ -172,7 +182,7 @@ def cmd_smc(a: argparse.Namespace) -> int:
     if not 0.0 <= a.fault_prob <= 1.0:
         raise UsageError("--fault-prob must be in [0, 1]")
     cfg = ScenarioConfig(fault_prob=a.fault_prob).to_json()
-    spec = CampaignSpec(model=a.model, params=parse_params(a.param), bindings=_bindings(a),
+    spec = CampaignSpec(model=a.model, params=parse_params(a.param), bindings=b,
                         config=cfg, horizon=None, query=a.query, seed=a.seed,
                         backend=a.backend)
     client = None
@@ -241,7 +251,8 @@ def _common(s: argparse.ArgumentParser) -> None:
 
 
 def register(sub: Any) -> None:
-    s = sub.add_parser("simulate", help="one closed-loop run: supervisor ⇄ plant")
+    s = sub.add_parser("simulate", help="one closed-loop run: supervisor ⇄ plant (MODEL: vtxo, "
+                       "auv-formation, or a model with --bindings)")
     _common(s)
     s.add_argument("--out", metavar="DIR", help="write trace, envelope report and figures")
     s.add_argument("--horizon", metavar="T", help="stop at supervisor time T (default: the "
