@@ -371,6 +371,25 @@ class _Loop:
                     nxt = e if nxt is None else min(nxt, e)
         return on, nxt
 
+    def _segment(self, t_stop: Fraction, h: Fraction) -> tuple[int, FloatArray] | None:
+        """Skip held time; then the steps of the next integrated segment (up to ``t_stop`` or
+        the next hold / fault boundary) and the fault torque (force) acting in it.  None when
+        ``t_stop`` is reached without integrating."""
+        c = self.cur
+        assert c is not None
+        while self.tp < t_stop:
+            on, nxt = self._is_active(self.tp)
+            seg_end = t_stop if nxt is None else min(t_stop, nxt)
+            if not on:
+                self.tp = seg_end
+                continue
+            extra = np.zeros(3)
+            for fa, fb, tq, _ in c["faults"]:
+                if fa <= self.tp < fb:
+                    extra = extra + tq
+            return math.ceil((seg_end - self.tp) / h), extra
+        return None
+
     def advance(self, t_stop: Fraction) -> tuple[Fraction, str, str, float] | None:
         """Advance the plant to ``t_stop``; an event fired before it -> (time, event,
         signal, value)."""
@@ -388,13 +407,8 @@ class _Loop:
         rule = min(rules, key=lambda r: r.above) if rules else None
         rp_rules = self.b.rules_in(loc, "range_error_m")
         rp_rule = min(rp_rules, key=lambda r: r.above) if rp_rules else None
-        while self.tp < t_stop:
-            on, nxt = self._is_active(self.tp)
-            seg_end = t_stop if nxt is None else min(t_stop, nxt)
-            if not on:
-                self.tp = seg_end
-                continue
-            n = math.ceil((seg_end - self.tp) / h)
+        while (seg := self._segment(t_stop, h)) is not None:
+            n, extra = seg
             limit = self.tp + n * h
             # relative position first (uncoupled; cheap to roll back)
             rp_fire: tuple[Fraction, float] | None = None
@@ -404,10 +418,7 @@ class _Loop:
                 rp_fire = self._relpos_run(limit, rp_rule)
                 if rp_fire is not None:
                     n = math.ceil((rp_fire[0] - self.tp) / h)
-            bias = self.sc.bias.copy()
-            for fa, fb, tq, _ in c["faults"]:
-                if fa <= self.tp < fb:
-                    bias = bias + tq
+            bias = self.sc.bias + extra
             g = c["g"]
             p = SegmentParams(
                 law=LAWS[pb.law], gains=np.asarray(g.values, float), J=self.sc.J, jc=self.jc,
@@ -471,17 +482,8 @@ class _Loop:
         thr = rule.above if rule else -1.0
         hold = math.ceil(rule.for_s / float(h) - 1e-9) if rule else 0
         rec_every = max(1, round(self.record_dt / float(h)))
-        while self.tp < t_stop:
-            on, nxt = self._is_active(self.tp)
-            seg_end = t_stop if nxt is None else min(t_stop, nxt)
-            if not on:
-                self.tp = seg_end
-                continue
-            n = math.ceil((seg_end - self.tp) / h)
-            auv.force = np.zeros(3)
-            for fa, fb, tq, _ in c["faults"]:
-                if fa <= self.tp < fb:
-                    auv.force = auv.force + tq
+        while (seg := self._segment(t_stop, h)) is not None:
+            n, auv.force = seg
             k = 0
             status = 0
             while k < n and status == 0:
