@@ -49,7 +49,7 @@ class FType:
     hi: int = INT_MAX
     size: int | None = None
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("type", self.kind, self.lo, self.hi, self.size)
 
     @property
@@ -75,7 +75,7 @@ class FParam:
     type: FType
     ref: bool = False
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("param", self.name, self.slot, self.type.key(), self.ref)
 
 
@@ -91,7 +91,7 @@ class FExpr:
     __slots__ = ()
     is_bool = False
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         raise NotImplementedError
 
     def children(self) -> tuple[FExpr, ...]:
@@ -115,7 +115,7 @@ class FNum(FExpr):
     def __post_init__(self) -> None:
         object.__setattr__(self, "value", int(self.value))
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("num", self.value)
 
 
@@ -132,7 +132,7 @@ class FLocal(FExpr):
     def is_bool(self) -> bool:  # type: ignore[override]
         return self.type.kind == "bool"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("local", self.name, self.slot, self.type.key(), self.ref)
 
 
@@ -144,7 +144,7 @@ class FModel(FExpr):
     name: str
     kind: str = "var"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("model", self.name, self.kind)
 
 
@@ -162,7 +162,7 @@ class FIndex(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.base, self.index)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("index", self.base.key(), self.index.key())
 
 
@@ -180,7 +180,7 @@ class FUn(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.arg,)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("un", self.op, self.arg.key())
 
 
@@ -204,7 +204,7 @@ class FBin(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.left, self.right)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("bin", self.op, self.left.key(), self.right.key())
 
 
@@ -223,7 +223,7 @@ class FCond(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.cond, self.then, self.other)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("cond", self.cond.key(), self.then.key(), self.other.key())
 
 
@@ -238,7 +238,7 @@ class FAssign(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.target, self.value)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("assign", self.op, self.target.key(), self.value.key())
 
 
@@ -253,7 +253,7 @@ class FIncDec(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return (self.target,)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("incdec", self.op, self.prefix, self.target.key())
 
 
@@ -274,7 +274,7 @@ class FCall(FExpr):
     def children(self) -> tuple[FExpr, ...]:
         return tuple(self.args)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("call", "template" if self.fn.owner else "global", self.fn.name,
                 tuple(a.key() for a in self.args))
 
@@ -289,7 +289,7 @@ class FStmt:
     __slots__ = ()
     line = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         raise NotImplementedError
 
 
@@ -305,7 +305,7 @@ class SBlock(FStmt):
     def __post_init__(self) -> None:
         object.__setattr__(self, "items", tuple(self.items))
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("block", tuple(s.key() for s in self.items))
 
 
@@ -320,7 +320,7 @@ class SLocal(FStmt):
     init: Any = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         if isinstance(self.init, tuple):
             ik: Any = ("list", tuple(e.key() for e in self.init))
         else:
@@ -333,7 +333,7 @@ class SExpr(FStmt):
     expr: FExpr
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("expr", self.expr.key())
 
 
@@ -344,7 +344,7 @@ class SIf(FStmt):
     other: FStmt | None = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("if", self.cond.key(), self.then.key(), _k(self.other))
 
 
@@ -357,7 +357,7 @@ class SWhile(FStmt):
     bound: int | None = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("while", self.cond.key(), self.body.key())
 
 
@@ -370,7 +370,7 @@ class SDo(FStmt):
     bound: int | None = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("do", self.body.key(), self.cond.key())
 
 
@@ -385,7 +385,7 @@ class SFor(FStmt):
     bound: int | None = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("for", _k(self.init), _k(self.cond), _k(self.step), self.body.key())
 
 
@@ -400,7 +400,7 @@ class SRange(FStmt):
     body: FStmt
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("range", self.name, self.slot, self.lo, self.hi, self.body.key())
 
 
@@ -409,7 +409,7 @@ class SReturn(FStmt):
     value: FExpr | None = None
     line: int = 0
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("return", _k(self.value))
 
 
@@ -444,7 +444,7 @@ class FunctionDef:
         object.__setattr__(self, "_writes_model", model)
         object.__setattr__(self, "_writes_params", params)
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("function", "template" if self.owner else "global", self.name, self.ret.key(),
                 tuple(p.key() for p in self.params), self.nslots, self.body.key())
 

@@ -58,7 +58,7 @@ class LocAtom(BoolExpr):
         self.process = process
         self.location = location
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("loc", self.process, self.location)
 
     def __str__(self) -> str:
@@ -70,7 +70,7 @@ class Deadlock(BoolExpr):
 
     __slots__ = ()
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("deadlock",)
 
     def __str__(self) -> str:
@@ -86,7 +86,7 @@ class QueryAST:
 
     kind = ""
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         raise NotImplementedError
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -113,7 +113,7 @@ class Reach(QueryAST):
     p: BoolExpr
     kind = "E<>"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("E<>", self.p.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -130,7 +130,7 @@ class Invariant(QueryAST):
     p: BoolExpr
     kind = "A[]"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("A[]", self.p.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -147,7 +147,7 @@ class PossiblyAlways(QueryAST):
     p: BoolExpr
     kind = "E[]"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("E[]", self.p.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -164,7 +164,7 @@ class Eventually(QueryAST):
     p: BoolExpr
     kind = "A<>"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("A<>", self.p.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -188,7 +188,7 @@ class LeadsTo(QueryAST):
     within: IntExpr | None = None
     kind = "-->"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("-->", self.p.key(), self.q.key(), _k(self.within))
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -207,7 +207,7 @@ class Sup(QueryAST):
     e: IntExpr | ClockRef
     kind = "sup"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("sup", self.p.key(), self.e.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:
@@ -225,7 +225,7 @@ class Inf(QueryAST):
     e: IntExpr | ClockRef
     kind = "inf"
 
-    def key(self) -> tuple:
+    def key(self) -> tuple[Any, ...]:
         return ("inf", self.p.key(), self.e.key())
 
     def state_formulas(self) -> tuple[BoolExpr, ...]:

@@ -321,7 +321,7 @@ class _Parser:
             return _or([_not(a), b])
         return left
 
-    def _nary(self, sub: Callable[[], Any], ops: tuple[str, ...], comb: Callable) -> Any:
+    def _nary(self, sub: Callable[[], Any], ops: tuple[str, ...], comb: Callable[..., Any]) -> Any:
         tok = self.tok
         left = sub()
         if not self.at(*ops):
@@ -383,6 +383,7 @@ class _Parser:
             if not isinstance(a, _Clock):
                 a, b, op = b, a, _FLIP[op]
             assert isinstance(a, _Clock)
+            y: str | None
             if isinstance(b, _Clock):
                 if a.y is not None or b.y is not None:
                     raise self.err("a clock difference can only be compared with an integer", tok)
@@ -531,7 +532,8 @@ class _Parser:
                 r = Ref(f"{pname}.{name}", "const")
                 return _Array(r, tuple(k.value)) if not isinstance(k.value, int) else r
         cands = [loc.name for loc in t.locations] + [a.name for a in t.args]
-        cands += [d.name for d in (*t.clocks, *t.ints, *t.consts)]
+        cands += [c.name for c in t.clocks] + [d.name for d in t.ints]
+        cands += [k.name for k in t.consts]
         close = difflib.get_close_matches(name, cands, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise self.err(f"process {pname} (template {t.name}) has no location or variable "
@@ -590,8 +592,8 @@ class _Parser:
                 return Ref(n, "param")
         if n in self.templates:
             return _Tmpl(n)
-        cands = list(self.procs) + [d.name for d in (*net.clocks, *net.ints, *net.consts,
-                                                      *net.params)] + list(self.env)
+        cands = list(self.procs) + [c.name for c in net.clocks] + [d.name for d in net.ints]
+        cands += [k.name for k in net.consts] + [p.name for p in net.params] + list(self.env)
         close = difflib.get_close_matches(n, cands, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise self.err(f"unknown name '{n}'{hint}", t)
@@ -715,7 +717,7 @@ def parse_query(text: str, network: Network) -> QueryAST:
         ps.expect_end()
         quant = m.group(1)
         cls = {"E<>": Reach, "A[]": Invariant, "E[]": PossiblyAlways, "A<>": Eventually}[quant]
-        return cls(p)  # type: ignore[abstract]
+        return cls(p)
     return _Parser(text, network).query()
 
 
