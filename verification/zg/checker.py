@@ -136,9 +136,16 @@ class _Checker:
         """Explore from the initial state; return ``(node, final_cons, final_zone)`` of the
         first node with a non-empty target part (or None when exhausted)."""
         eng.switch = switch
+        truth: dict[Step | None, Any] = {}
+
         def accept_discrete(n: Node, f: Any = target) -> Any:
-            # a clock-free target is decided by the discrete state alone
-            return ((), None) if n.mode == 0 and discrete_truth(f, n.disc) else None
+            # a clock-free target is decided by the discrete state alone (once per step)
+            r = truth.get(n.step)
+            if r is None:
+                r = ((), None) if n.mode == 0 and discrete_truth(f, n.disc) else False
+                if n.step is not None:
+                    truth[n.step] = r
+            return r or None
 
         def accept_any(n: Node) -> Any:
             return self.hit(eng, n, target, extra_targets)

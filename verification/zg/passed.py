@@ -28,6 +28,7 @@ class SubsumptionStore:
 
     def __init__(self, zg: ZoneGraph):
         self.zg = zg
+        self.passed = zg.passed
         self.alu = zg.extrapolation.subsumption in ("alu", "aM")
         self.subsume = {m: mode.subsume for m, mode in zg.modes.items()}
         self._step_info: dict[Step | None, tuple[Any, dbm.AluPlan | None]] = {}
@@ -38,15 +39,15 @@ class SubsumptionStore:
     def add(self, node: Node, source: Node | None = None, label: Step | None = None) -> bool:
         """Insert into the passed list unless covered; returns whether it was added."""
         zg = self.zg
-        info = self._step_info.get(node.step) if node.step is not None else None
+        step = node.step
+        info = self._step_info.get(step) if step is not None else None
         if info is None:
             key = (node.disc, node.mode)
-            plan = zg.alu_plan(node.disc, node.mode) if self.alu else None
-            info = (key, plan)
-            if node.step is not None:
-                self._step_info[node.step] = info
+            info = (key, zg.alu_plan(node.disc, node.mode) if self.alu else None)
+            if step is not None:
+                self._step_info[step] = info
         key, plan = info
-        passed = zg.passed
+        passed = self.passed
         lst = passed.get(key)
         if lst is None:
             passed[key] = [node]
@@ -89,7 +90,7 @@ class SubsumptionStore:
             else:
                 keep.append(o)
         keep.append(node)
-        passed[key] = keep
+        self.passed[key] = keep
         zg.stored += 1
         return True
 

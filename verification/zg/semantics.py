@@ -238,6 +238,7 @@ class ZoneGraph:
         self.univ = dbm.universe(self.ndim)
         self.tick_clock = -1
         self.tick_mode = -1
+        self._exact: bool | None = None
 
     @property
     def subsumption(self) -> str:
@@ -248,6 +249,7 @@ class ZoneGraph:
         """The initial node (in :attr:`start_mode`), or none if its zone is empty."""
         d0 = self.system.initial()
         m = self.start_mode
+        self._exact = None  # the modes may have changed since the last search
         Z0 = self.initial_zone(d0, m)
         if Z0 is None:
             return []
@@ -265,8 +267,10 @@ class ZoneGraph:
             succ = succ + self.switch(d, mode)
         depth = node.depth + 1
         successor = dbm.successor
-        exact = self.extrapolation.exact and not any(
-            m.extra_bounds for m in self.modes.values())
+        exact = self._exact
+        if exact is None:  # exact zones and no checker clock to free: extrapolate = identity
+            exact = self._exact = self.extrapolation.exact and not any(
+                m.extra_bounds for m in self.modes.values())
         for st in succ:
             if st.gzone is None:  # = post_exact(Z, st), without the indirection
                 Z1 = successor(Z, st.guard, st.resets, st.tcons, st.delay)
