@@ -122,6 +122,9 @@ class AUVPair:
         self.x[1, 0:3] = self.follower_p0
         self.x[:, 3] = 1.0
         self.tau = np.zeros((2, 6))
+        self._buf = np.zeros((0, 4, 2, 3))
+        self._dq = np.zeros((0, 2, 4))
+        self._bi = 0
 
     def formation_error(self) -> float:
         """``|p_F − p_L − d|`` [m] now."""
@@ -132,25 +135,35 @@ class AUVPair:
         return float(np.degrees(np.max(Q.angle(self.x[:, 3:7] / np.linalg.norm(
             self.x[:, 3:7], axis=1, keepdims=True)))))
 
+    def _noise(self) -> tuple[FloatArray, FloatArray]:
+        """This step's measurement noise (position, attitude, DVL, gyro draws) and the
+        attitude noise quaternions, drawn in fixed blocks of 256 steps so that the sequence
+        does not depend on how the runner splits the steps into calls."""
+        if self._bi >= self._buf.shape[0]:
+            self._buf = self.rng.standard_normal((256, 4, 2, 3))
+            self._dq = Q.from_rotvec(self.noise[1] * self._buf[:, 1].reshape(-1, 3)).reshape(
+                256, 2, 4)
+            self._bi = 0
+        i = self._bi
+        self._bi += 1
+        return self._buf[i], self._dq[i]
+
     def advance(self, nsteps: int, thr: float, hold_steps: int) -> tuple[int, int, float]:
         """Up to ``nsteps`` control steps; ``(status, steps, max formation error)`` with
         status 0 done, 1 the rule fired (error above ``thr`` for more than ``hold_steps``
         steps), 2 non-finite state, 3 diverged (speed above 20 m/s)."""
-        sp, sq, sv, sw = self.noise
+        sp, _, sv, sw = self.noise
         qd = np.tile([1.0, 0.0, 0.0, 0.0], (2, 1))
         wd = np.zeros((2, 3))
         vd0 = np.zeros(3)
         mx = 0.0
-        # measurement noise for the whole call at once (position, attitude, DVL, gyro)
-        noise = self.rng.standard_normal((nsteps, 4, 2, 3))
-        dq = Q.from_rotvec(sq * noise[:, 1].reshape(-1, 3)).reshape(nsteps, 2, 4)
         for k in range(1, nsteps + 1):
             x = self.x
             vc = self.current.value
-            nz = noise[k - 1]
+            nz, dqk = self._noise()
             xm = x.copy()
             xm[:, 0:3] += sp * nz[0]
-            xm[:, 3:7] = np.stack(qmul_c(*x[:, 3:7].T, *dq[k - 1].T), axis=1)
+            xm[:, 3:7] = np.stack(qmul_c(*x[:, 3:7].T, *dqk.T), axis=1)
             xm[:, 7:10] += sv * nz[2]
             xm[:, 10:13] += sw * nz[3]
             vL = rotmat_fast(xm[0:1, 3:7])[0] @ xm[0, 7:10]

@@ -28,8 +28,9 @@ def _phase_steps(run: Any) -> tuple[list[float], list[int], list[str]]:
 
 
 def write_figures(run: Any, out_dir: str, zoom_s: float = 2500.0) -> list[str]:
-    """Write ``timeline.png``, ``pointing.png``, ``torque.png``, ``energy.png`` into
-    ``out_dir``; returns the paths written (empty without matplotlib)."""
+    """Write ``timeline.png``, ``pointing.png``, ``torque.png``, ``energy.png`` (and, for the
+    AUV pair, ``formation.png``) into ``out_dir``; returns the paths written (empty without
+    matplotlib)."""
     try:
         import matplotlib
 
@@ -108,4 +109,18 @@ def write_figures(run: Any, out_dir: str, zoom_s: float = 2500.0) -> list[str]:
     ax.grid(alpha=0.3)
     fig.tight_layout()
     save(fig, "energy.png")
+    fe = s.get("formation_error_m")
+    if fe is not None and np.isfinite(fe).any():  # the AUV pair
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        ok = np.isfinite(fe)
+        ax.semilogy(s["t"][ok], fe[ok], lw=0.8)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("formation error |p_F − p_L − d| [m]")
+        for t_, y_ in zip(ts[::2], ys[::2]):
+            ax.axvline(t_, color="0.7", lw=0.5)
+            ax.text(t_, float(np.nanmax(fe)), names[y_] if 0 <= y_ < len(names) else "?",
+                    fontsize=6, rotation=90, va="top")
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        save(fig, "formation.png")
     return paths

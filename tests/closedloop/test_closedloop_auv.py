@@ -34,6 +34,11 @@ def test_formation_lost_regroup_and_surface() -> None:
     assert rep["replay"]["ok"]
     names = {c["envelope"]: c for c in rep["envelopes"]["checks"]}
     assert names["phase_s[Formation]"]["ok"] and names["phase_s[Regroup]"]["ok"]
+    # the recording interval changes how the steps are split into calls, not the result
+    again = simulate(net, bindings=AUV_BINDINGS, seed=1, record_dt=0.05,
+                     faults=[Fault("Formation", 1, 0.5, 0.5, (0.0, 3.0, 0.0))])
+    assert [p["energy_J"] for p in again.phases] == [p["energy_J"] for p in run.phases]
+    assert again.events == run.events
 
 
 def test_auv_laws_need_the_auv_vehicle() -> None:
