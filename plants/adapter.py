@@ -17,6 +17,20 @@ True
 (1, 3)
 >>> ad.C_dom(x[0], x[0], np.array([0.1, 5.0]), T=30.0)
 ['gain k[1] = 5 outside (0.01, 3)']
+
+The spacecraft adapter is also a :class:`TunableAdapter`: a batch rollout with per-trial
+gains and per-trial targets ``x_f = [q_f, ω_f]``, the cost vector ``χ = [E, e]``, its
+scalarisation with a weight vector ``w`` and the accuracy constraint:
+
+>>> isinstance(ad, TunableAdapter)
+True
+>>> x0 = np.array([[0.9950042, 0.0998334, 0, 0, 0, 0, 0]] * 2)       # 11.5 deg about x
+>>> xf = np.array([[1.0, 0, 0, 0, 0, 0, 0]] * 2)
+>>> chi = ad.chi(x0, xf, np.array([[0.2, 0.5], [0.01, 0.02]]), T=60.0, backend="numpy")
+>>> chi.shape, bool(chi[0, 1] < chi[1, 1])                  # stiffer gains: smaller error
+((2, 2), True)
+>>> ad.accuracy(chi[:, 1])
+['trial 1: e = 5.93 deg > e_max = 0.1 deg']
 """
 
 from __future__ import annotations
@@ -35,7 +49,8 @@ from .controllers.relpos import PDRelPos, SMCRelPos
 from .orbit import relpos_rhs
 from .spacecraft import J_NOMINAL, attitude_rhs
 
-__all__ = ["DomainAdapter", "SpacecraftAttitudeAdapter", "RelativePositionAdapter", "AUVAdapter"]
+__all__ = ["DomainAdapter", "TunableAdapter", "SpacecraftAttitudeAdapter",
+           "RelativePositionAdapter", "AUVAdapter"]
 
 FloatArray = NDArray[np.float64]
 
@@ -60,6 +75,29 @@ class DomainAdapter(Protocol):
         ...
 
 
+@runtime_checkable
+class TunableAdapter(DomainAdapter, Protocol):
+    """A domain adapter the tuning problem can optimise over (paper §``ai_framework``).
+
+    ``chi(x0, x_f, k, T)`` rolls out ``B`` trials (rows of ``x0``, ``x_f``, ``k``) in one batch
+    and returns ``χ = [E, e]`` (B, 2); ``scalarise(chi, w)`` is the weighted cost;
+    ``accuracy(e)`` lists the trials that violate the accuracy constraint.
+    """
+
+    def chi(self, x0: FloatArray, xf: FloatArray, k: FloatArray, T: float,
+            **options: Any) -> FloatArray:
+        """Cost vector ``[E, e]`` per trial."""
+        ...
+
+    def scalarise(self, chi: FloatArray, w: FloatArray) -> FloatArray:
+        """Weighted cost ``Σ_j w_j χ_j / χ_ref,j`` per trial."""
+        ...
+
+    def accuracy(self, e: FloatArray) -> list[str]:
+        """Violations of the accuracy constraint ``e ≤ e_max``."""
+        ...
+
+
 def _unit_q(name: str, q: FloatArray, tol: float = 1e-6) -> list[str]:
     n = float(np.linalg.norm(q))
     return [] if abs(n - 1.0) <= tol else [f"{name} not unit (|q| = {n:.6g})"]
@@ -80,6 +118,10 @@ class SpacecraftAttitudeAdapter:
     ``law`` selects ``G_dom``: ``"lyapunov"`` (k = [k1, k2]), ``"pd"`` (k = [kp, kd]) or
     ``"smc"`` (k = [k_SMC, Z, ε]).  ``C_dom`` enforces Table ``tab:params``: unit
     quaternions, gains in ``gain_range``, phase duration ``T`` in ``T_range`` [s].
+    ``q_f`` is the default target; :meth:`G_dom` and :meth:`chi` take a per-sample target
+    ``x_f = [q_f, ω_f]`` (the reference then rotates at ``ω_f``).  ``e_max_deg`` is the
+    accuracy constraint on ``e`` (the geodesic error angle θ, degrees) and ``chi_ref`` the
+    scales of ``E`` [J] and ``e`` [deg] in :meth:`scalarise`.
     """
 
     J: FloatArray = field(default_factory=lambda: J_NOMINAL.copy())
@@ -87,6 +129,9 @@ class SpacecraftAttitudeAdapter:
     q_f: FloatArray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
     gain_range: tuple[float, float] = (0.01, 3.0)
     T_range: tuple[float, float] = (7.2, 72.0)
+    e_max_deg: float = 0.1
+    chi_ref: tuple[float, float] = (0.1, 0.1)
+    dt: float = 0.1
     state_dim: int = 7
     input_dim: int = 3
 
@@ -94,8 +139,47 @@ class SpacecraftAttitudeAdapter:
         """Rigid-body quaternion dynamics (:func:`plants.spacecraft.attitude_rhs`)."""
         return attitude_rhs(x, u, self.J)
 
-    def G_dom(self, k: FloatArray, x: FloatArray) -> FloatArray:
-        """Torque of the selected law for gains ``k`` and measured ``x``."""
+    def _controller(self) -> Any:
+        if self.law == "lyapunov":
+            return LyapunovAttitude(1.0, 1.0)
+        if self.law == "pd":
+            return PDAttitude(1.0, 1.0)
+        if self.law == "smc":
+            return SMCAttitude(1.0, 1.0, 0.1, J=self.J)
+        raise ValueError(f"unknown law {self.law!r}")
+
+    def chi(self, x0: FloatArray, xf: FloatArray, k: FloatArray, T: float,
+            **options: Any) -> FloatArray:
+        """``χ = [E (J), e (deg)]`` (B, 2) of ``B`` closed loops in one kernel call.
+
+        Rows of ``x0`` (B, 7), ``xf`` (B, 7) (``[q_f, ω_f]``) and ``k`` (B, n) are the trials;
+        ``T`` the phase duration [s].  ``e`` is the final geodesic error angle to the
+        propagated reference.  ``options`` go to :func:`plants.attitude_loop.simulate_attitude`
+        (``J``, ``disturbance``, ``sensors``, ``bias``, ``streams``, ``backend``, ...).
+        """
+        from .attitude_loop import simulate_attitude
+
+        x0a, xfa = np.atleast_2d(x0), np.atleast_2d(xf)
+        run = simulate_attitude(self._controller(), x0a[:, :4], x0a[:, 4:7], duration=T,
+                                dt=options.pop("dt", self.dt), q_f=xfa[:, :4],
+                                w_f=xfa[:, 4:7], gains=np.atleast_2d(k), **options)
+        return np.stack([run.energy, run.err_final_deg], axis=1)
+
+    def scalarise(self, chi: FloatArray, w: FloatArray) -> FloatArray:
+        """``w_E E/E_ref + w_e e/e_ref`` per trial (``w`` (2,) or (B, 2+); extra weights of
+        terms the adapter does not know, such as the duration's, are ignored)."""
+        c = np.atleast_2d(chi)
+        ww = np.atleast_2d(w)
+        return ww[:, 0] * c[:, 0] / self.chi_ref[0] + ww[:, 1] * c[:, 1] / self.chi_ref[1]
+
+    def accuracy(self, e: FloatArray) -> list[str]:
+        """One message per trial with ``e > e_max_deg``."""
+        return [f"trial {i}: e = {v:.3g} deg > e_max = {self.e_max_deg:g} deg"
+                for i, v in enumerate(np.atleast_1d(e)) if not v <= self.e_max_deg]
+
+    def G_dom(self, k: FloatArray, x: FloatArray, xf: FloatArray | None = None) -> FloatArray:
+        """Torque of the selected law for gains ``k`` and measured ``x``; target ``xf``
+        (``[q_f]`` or ``[q_f, ω_f]``, default the adapter's ``q_f`` at rest)."""
         ctrl: Any
         if self.law == "lyapunov":
             ctrl = LyapunovAttitude(k[0], k[1])
@@ -106,7 +190,11 @@ class SpacecraftAttitudeAdapter:
         else:
             raise ValueError(f"unknown law {self.law!r}")
         x = np.atleast_2d(x)
-        return np.atleast_2d(ctrl.torque(x[:, :4], x[:, 4:7], self.q_f))
+        if xf is None:
+            return np.atleast_2d(ctrl.torque(x[:, :4], x[:, 4:7], self.q_f))
+        t = np.atleast_2d(xf)
+        wf = t[:, 4:7] if t.shape[1] >= 7 else np.zeros((t.shape[0], 3))
+        return np.atleast_2d(ctrl.torque(x[:, :4], x[:, 4:7], t[:, :4], wf))
 
     def C_dom(self, x0: FloatArray, xf: FloatArray, k: FloatArray, T: float) -> list[str]:
         """Quaternion normalisation, gain positivity/range and phase-duration bounds."""

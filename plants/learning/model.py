@@ -49,7 +49,7 @@ import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ModelFileError
+from .errors import DatasetError, ModelFileError
 
 __all__ = [
     "FORMAT",
@@ -170,7 +170,8 @@ def train_mlp(
     n_test = round(test_fraction * n)
     n_val = max(round(val_fraction * n), 1)
     if n - n_test - n_val < 2:
-        raise ValueError(f"{n} samples are too few for the split")
+        raise DatasetError(f"{n} samples are too few to train (split: {n_test} test, "
+                           f"{n_val} validation)")
     test_idx, val_idx, train_idx = (np.sort(perm[:n_test]), np.sort(perm[n_test:n_test + n_val]),
                                     np.sort(perm[n_test + n_val:]))
     mean = Xa[train_idx].mean(axis=0)
@@ -234,6 +235,9 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     p = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

@@ -54,20 +54,35 @@ def test_shortest_rotation_sign_invariance(ctrl) -> None:
                                atol=1e-15)
 
 
-def test_lyapunov_large_angle_converges_and_V_decreases() -> None:
-    """Transient law from 170 deg: converges; the paper's V is non-increasing (no noise)."""
+def test_lyapunov_large_angle_converges_short_way() -> None:
+    """Transient law from 170 deg converges and never turns the long way round."""
     ctrl = LyapunovAttitude(0.5, 1.0)
     q0 = Q.from_axis_angle([1, 1, 0], np.radians(170.0))
     run = simulate_attitude(ctrl, q0, [0.0, 0.01, 0.0], duration=120.0, dt=0.05, record_every=1,
                             backend="numpy")
     assert run.err_final_deg[0] < 0.5
-    q, w = run.rec[0, :, :4], run.rec[0, :, 4:7]
-    J = J_NOMINAL
-    V = (0.25 * np.einsum("ni,ij,nj->n", w, J, w) + 0.5 * 0.5 * np.sum(q[:, 1:] ** 2, axis=1)
-         + 0.5 * 1.0 * (1 - np.abs(q[:, 0])) ** 2)
-    assert V[-1] < 1e-3 * V[0]
-    # it takes the short way: the error angle never exceeds its initial value
     assert np.max(run.rec[0, :, 10]) <= np.radians(170.0) + 1e-9
+
+
+def test_V2_is_a_lyapunov_function_and_the_papers_V_is_not() -> None:
+    """Along 200 random noise-free runs (k = (0.5, 1)), V₂ = ½ωᵀJω + 2k₁(1 − |δq₀|) never
+    rises (V̇₂ = −k₂ δq₀² |ω|² ≤ 0), while the paper's V = ¼ωᵀJω + ½k₁|δq_v|² + ½k₂(1 − δq₀)²
+    rises in a large share of them (its derivative has indefinite cross terms)."""
+    k1, k2 = 0.5, 1.0
+    rng = np.random.default_rng(2026)
+    B = 200
+    q0 = Q.normalize(rng.normal(size=(B, 4)))
+    w0 = rng.normal(size=(B, 3)) * 0.05
+    run = simulate_attitude(LyapunovAttitude(k1, k2), q0, w0, duration=30.0, dt=0.02,
+                            record_every=1, backend="numpy")
+    q, w = run.rec[:, :, :4], run.rec[:, :, 4:7]
+    ke = 0.5 * np.einsum("bni,ij,bnj->bn", w, J_NOMINAL, w)
+    V2 = ke + 2.0 * k1 * (1.0 - np.abs(q[:, :, 0]))
+    V = 0.5 * ke + 0.5 * k1 * np.sum(q[:, :, 1:] ** 2, axis=2) + 0.5 * k2 * (1 - q[:, :, 0]) ** 2
+    assert np.max(np.diff(V2, axis=1) / V2[:, :1]) < 1e-9
+    assert np.all(V2[:, -1] < 0.05 * V2[:, 0])
+    rises = int(np.sum(np.max(np.diff(V, axis=1), axis=1) > 1e-9 * V[:, 0]))
+    assert rises >= 20, rises
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
