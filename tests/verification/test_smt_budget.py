@@ -24,7 +24,7 @@ def test_resource_budget_decides_where_the_search_stops():
 
 
 def test_wall_clock_guard_says_the_answer_depends_on_the_machine():
-    r = smt.check(fischer.build(n=3, k=2), fischer.mutex_query(3), rlimit=None,
+    r = smt.check(fischer.build(n=3, k=2), fischer.mutex_query(3), rlimit=10**12,
                   time_limit=0.001)
     assert r.status in (BOUNDED, UNKNOWN) and r.certificate is None
     assert "depends on the machine's speed" in r.reason
@@ -75,3 +75,10 @@ def test_checks_in_threads_give_the_sequential_answers():
             if k == "certificate" and a is not None:
                 a, b = {**a, "recheck": None}, {**b, "recheck": None}
             assert a == b, (i, k)
+
+
+def test_default_units_follow_the_time_limit():
+    from verification.smt.engine import UNITS_PER_SECOND
+
+    r = smt.check(fischer.build(n=2, k=2), "E<> P1.cs", time_limit=7)
+    assert r.options["rlimit"] == 7 * UNITS_PER_SECOND and r.options["time_limit"] == 7

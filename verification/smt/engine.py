@@ -26,6 +26,7 @@ __all__ = [
     "DEFAULT_RLIMIT",
     "DEFAULT_TIME_LIMIT",
     "ENGINES",
+    "UNITS_PER_SECOND",
     "SMTUsageError",
     "build_problem",
     "check",
@@ -38,11 +39,14 @@ __all__ = [
 
 ENGINES = ("auto", "bmc", "kind", "chc")
 DEFAULT_DEPTH = 40
-#: Z3 resource units of one query (deterministic; about 15 s of this project's 2-core
-#: development machine, which measured 3-5 million units per second on the VTXO catalogue).
-DEFAULT_RLIMIT = 60_000_000
-#: Wall-clock guard of one query, seconds (the resource units normally run out first).
+#: Z3 resource units granted per second of ``time_limit`` when ``rlimit`` is not given: the
+#: project's 2-core development machine does 3-5 million a second (VTXO catalogue), so the
+#: units run out before the wall clock unless the machine is about twice as slow or loaded.
+UNITS_PER_SECOND = 2_000_000
+#: Wall-clock guard of one query, seconds.
 DEFAULT_TIME_LIMIT = 30.0
+#: Z3 resource units of one query by default (``DEFAULT_TIME_LIMIT * UNITS_PER_SECOND``).
+DEFAULT_RLIMIT = int(DEFAULT_TIME_LIMIT * UNITS_PER_SECOND)
 CERT_FORMAT = "tafsm-smt-certificate/1"
 
 #: Shares of the resource units of ``engine="auto"``: shallow BMC, then k-induction (A[]) or
@@ -186,7 +190,7 @@ def check(
     depth: int = DEFAULT_DEPTH,
     engine: str = "auto",
     time_limit: float = DEFAULT_TIME_LIMIT,
-    rlimit: int | None = DEFAULT_RLIMIT,
+    rlimit: int | None = None,
     fastest: bool = False,
     incremental: bool = True,
     param_ranges: Mapping[str, tuple[int, int]] | None = None,
@@ -212,10 +216,10 @@ def check(
     time_limit : float
         Wall-clock guard in seconds (an outer limit: the answer then depends on the machine's
         speed, and ``reason`` says so).
-    rlimit : int or None
-        The deterministic budget: Z3 resource units for the whole query (None: unlimited).
-        Every phase of the search and every answer that runs out of them is the same on every
-        machine.
+    rlimit : int, optional
+        The deterministic budget: Z3 resource units for the whole query (default
+        ``time_limit * UNITS_PER_SECOND``).  Every phase of the search and every answer that
+        runs out of them is the same on every machine.
     fastest : bool
         Replace the shortest trace by one of least total time (``z3.Optimize``) among traces of
         up to ``depth`` steps.
@@ -246,6 +250,8 @@ def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth
            max_k: int) -> Result:
     t_start = time.monotonic()
     deadline = t_start + time_limit
+    if rlimit is None:
+        rlimit = max(1, int(time_limit * UNITS_PER_SECOND))
     text, ast, entry = parse(network, query)
     fixed = dict(params or {})
     validate_params(network, fixed, param_ranges)  # usage errors raise

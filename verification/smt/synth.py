@@ -45,7 +45,7 @@ from verification.evidence import PROVED, VIOLATED, TraceStep
 
 from .bmc import Problem, Unrolling, _replayed, extract_trace
 from .encode import Encoding
-from .engine import DEFAULT_RLIMIT, SMTUsageError, build_problem, check, fresh_context, parse
+from .engine import UNITS_PER_SECOND, SMTUsageError, build_problem, check, fresh_context, parse
 
 __all__ = ["BOX_RLIMIT", "SynthResult", "params_flow_into_data", "synth"]
 
@@ -339,7 +339,7 @@ def synth(
     *,
     time_limit: float = 120.0,
     check_time_limit: float = 20.0,
-    check_rlimit: int | None = DEFAULT_RLIMIT,
+    check_rlimit: int | None = None,
     depth: int = 40,
     max_boxes: int = 64,
 ) -> SynthResult | list[SynthResult]:
@@ -359,10 +359,10 @@ def synth(
         Overall wall-clock guard in seconds (boxes left over are reported ``unknown``).
     check_time_limit : float
         Wall-clock guard of each proof / counterexample search.
-    check_rlimit : int or None
-        The deterministic budget of each search, in Z3 resource units (see
-        :func:`verification.smt.check`); with the default guards it runs out first, so the
-        boxes and their evidence do not depend on the machine's speed.
+    check_rlimit : int, optional
+        The deterministic budget of each search, in Z3 resource units (default: derived from
+        ``check_time_limit``, see :func:`verification.smt.check`); it normally runs out before
+        the wall clock, so the boxes and their evidence do not depend on the machine's speed.
     max_boxes : int
         Largest number of boxes (a deterministic bound on the work).
 
@@ -408,6 +408,8 @@ def _synth(network: Network, query: Any, names: list[str], fixed: Mapping[str, i
 
     t0 = time.monotonic()
     deadline = t0 + time_limit
+    if check_rlimit is None:  # fixed per check (not derived from the shrinking time left)
+        check_rlimit = max(1, int(check_time_limit * UNITS_PER_SECOND))
     text, ast, entry = parse(network, query)
     if not isinstance(ast, Q.Invariant):
         raise SMTUsageError(f"synth needs a safety (A[]) query, not {text!r}", "synth")
