@@ -37,6 +37,8 @@ from tafsm.exact import frac_str, parse_frac
 from tafsm.ir import Network
 from tafsm.runtime import replay
 
+from .errors import BindingError
+
 __all__ = ["check_envelopes", "conformance", "replay_records", "replay_run", "timed_steps"]
 
 
@@ -94,8 +96,8 @@ def _bound(v: Any, params: Mapping[str, Any]) -> Fraction:
     try:
         return Fraction(str(v))
     except ValueError:
-        raise ValueError(f"envelope bound {v!r} is neither a number nor a parameter or "
-                         "constant of the model") from None
+        raise BindingError(f"envelopes.phase_s: bound {v!r} is neither a number nor a "
+                           "parameter or constant of the model") from None
 
 
 def check_envelopes(run: Any, envelopes: Mapping[str, Any] | None = None,

@@ -110,10 +110,25 @@ def cmd_simulate(a: argparse.Namespace) -> int:
     net, b = _mission(a)
     if a.seed < 0:
         raise UsageError("--seed must be >= 0")
-    run = simulate(net, bindings=b, params=parse_params(a.param), seed=a.seed,
-                   faults=_faults(a.fault), gains=_gains(a), horizon=a.horizon,
-                   backend=a.backend, record_dt=a.record_dt)
-    conf = conformance(net, run)
+    from plants.closedloop.errors import ClosedLoopError
+
+    if not (a.record_dt > 0):
+        raise UsageError("--record-dt must be a positive number of seconds")
+    if a.horizon is not None:
+        from tafsm.errors import InvalidDelay
+        from tafsm.runtime import to_time
+
+        try:
+            to_time(a.horizon)
+        except InvalidDelay as exc:
+            raise UsageError(f"--horizon: {exc}") from None
+    try:
+        run = simulate(net, bindings=b, params=parse_params(a.param), seed=a.seed,
+                       faults=_faults(a.fault), gains=_gains(a), horizon=a.horizon,
+                       backend=a.backend, record_dt=a.record_dt)
+        conf = conformance(net, run)
+    except ClosedLoopError as exc:
+        raise UsageError(str(exc)) from None
     doc = dict(run.summary(), conformance=conf, phases_detail=run.phases,
                scenario=run.scenario)
     figs: list[str] = []

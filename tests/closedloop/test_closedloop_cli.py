@@ -43,9 +43,13 @@ def test_simulate_fault_recovery_and_envelope_violation_exit_codes(capsys) -> No
     (["--fault", "Science:x:1:1:0,0,0"], "VISIT is an integer"),
     (["--bindings", "/nonexistent.json"], "--bindings"),
     (["--param", "u2=abc"], "not an integer"),
+    (["--horizon", "abc"], "--horizon"),
+    (["--horizon", "-5"], "negative"),
+    (["--record-dt", "0"], "--record-dt"),
 ])
 def test_simulate_bad_input_is_exit_2(argv: list[str], msg: str, capsys) -> None:  # type: ignore[no-untyped-def]
-    rc = main(["simulate", "vtxo", "--horizon", "10", "--backend", "python", *argv])
+    base = ["simulate", "vtxo", "--backend", "python"]
+    rc = main(base + (argv if "--horizon" in argv else ["--horizon", "10", *argv]))
     assert rc == 2 and msg in capsys.readouterr().err
 
 
