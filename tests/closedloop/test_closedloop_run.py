@@ -211,3 +211,43 @@ def test_full_mission_ends_and_conforms() -> None:
     assert sum(1 for p in run.phases if p["location"] == "Science") == 8
     assert np.isfinite(run.samples["pointing_deg"]).all()
     assert Fraction(run.end_time) == Fraction(7896864)
+
+
+def _toy(kind: str):  # type: ignore[no-untyped-def]
+    from tafsm.dsl import NetworkBuilder
+
+    net = NetworkBuilder(f"toy-{kind}", time_unit="s")
+    ta = net.template("T")
+    x = ta.clock("x")
+    ta.location("A", invariant=x <= 1, initial=True)
+    ta.location("B")
+    ta.location("C")
+    if kind == "ambiguous":
+        ta.edge("A", "B", guard=x >= 1, name="ab")
+        ta.edge("A", "C", guard=x >= 1, name="ac")
+    else:  # zeno: a loop that never lets time pass
+        ta.location("D")
+        ta.edge("A", "D", name="ad")
+        ta.edge("D", "A", name="da")
+    net.process("P", ta)
+    return net.build()
+
+
+def _skip_bindings(locs: list[str]) -> dict:
+    return {"process": "P", "phases": {loc: {"law": "none", "rate": "skip",
+                                            "terminal": loc in ("B", "C")} for loc in locs}}
+
+
+def test_ambiguous_choice_and_zeno_loops_stop_the_run() -> None:
+    amb = simulate(_toy("ambiguous"), bindings=_skip_bindings(["A", "B", "C"]), **PY)
+    assert amb.failure is not None and amb.failure.kind == "ambiguous"
+    assert amb.failure.time == "1" and amb.failure.location == "A"
+    zeno = simulate(_toy("zeno"), bindings=_skip_bindings(["A", "B", "C", "D"]), **PY)
+    assert zeno.failure is not None and zeno.failure.kind == "zeno"
+    assert zeno.trace[-1]["complete"] is False
+
+
+def test_gain_source_without_the_key_stops_the_run() -> None:
+    run = simulate(NET, seed=1, bindings=_b(Science={"gains": "nope"}), **PY)
+    _assert_partial(run, "gains", "Science")
+    assert run.failure.value == "nope"
