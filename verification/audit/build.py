@@ -312,7 +312,7 @@ def _export_lines(net: Network, xml_path: str, out: str) -> dict[str, Any]:
         back = load_uppaal(xml_path)
     except ModelError:
         return {}
-    return {k: v["source"] for k, v in element_table(back, [out]).items()
+    return {k: v["source"] for k, v in element_table(back, prefer=[out]).items()
             if v["source"] is not None and v["source"].get("line") is not None}
 
 

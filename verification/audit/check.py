@@ -438,6 +438,13 @@ def _live_model(ev: Mapping[str, Any], model: str | None, rep: CheckReport) -> A
     if spec is None:
         return None
     if model is None and spec not in BUILTIN and not os.path.exists(str(spec)):
+        import tafsm
+
+        # recorded relative to the working directory or to the folder holding tafsm
+        there = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(tafsm.__file__))),
+                             str(spec))
+        spec = there if os.path.exists(there) else spec
+    if model is None and spec not in BUILTIN and not os.path.exists(str(spec)):
         rep.notes.append(f"original model source {spec!r} not found here: stale check skipped "
                          "(give --model)")
         return None

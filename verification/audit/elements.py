@@ -26,17 +26,18 @@ __all__ = ["element_table", "query_elements", "relative_path", "trace_elements"]
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)?")
 
 
-def _roots(extra: Sequence[str] = ()) -> list[str]:
+def _roots(extra: Sequence[str] = (), prefer: Sequence[str] = ()) -> list[str]:
     import tafsm
 
     pkg_parent = os.path.dirname(os.path.dirname(os.path.abspath(tafsm.__file__)))
-    return [os.path.abspath(r) for r in (*extra, pkg_parent, os.getcwd())]
+    return [os.path.abspath(r) for r in (*prefer, pkg_parent, os.getcwd(), *extra)]
 
 
-def relative_path(path: str | None, roots: Sequence[str] = ()) -> str | None:
-    """``path`` relative to the first of ``roots`` (then the folder holding the ``tafsm``
-    package, then the working directory) that contains it, with ``/`` separators; a path
-    outside all of them becomes its base name.
+def relative_path(path: str | None, roots: Sequence[str] = (),
+                  prefer: Sequence[str] = ()) -> str | None:
+    """``path`` relative to the first of: the folder holding the ``tafsm`` package, the
+    working directory, ``roots``, that contains it (``prefer`` is tried before all), with ``/``
+    separators; a path outside all of them becomes its base name.
 
     >>> import tafsm, os
     >>> relative_path(os.path.join(os.path.dirname(tafsm.__file__), "missions", "vtxo.py"))
@@ -47,19 +48,21 @@ def relative_path(path: str | None, roots: Sequence[str] = ()) -> str | None:
     if path is None:
         return None
     ap = os.path.abspath(path)
-    for r in _roots(roots):
+    for r in _roots(roots, prefer):
         if ap == r or ap.startswith(r.rstrip(os.sep) + os.sep):
             return os.path.relpath(ap, r).replace(os.sep, "/")
     return os.path.basename(ap)
 
 
-def _where(origin: Any, roots: Sequence[str]) -> dict[str, Any] | None:
+def _where(origin: Any, roots: Sequence[str], prefer: Sequence[str] = ()
+           ) -> dict[str, Any] | None:
     if origin is None or (origin.file is None and origin.line is None):
         return None
-    return {"file": relative_path(origin.file, roots), "line": origin.line}
+    return {"file": relative_path(origin.file, roots, prefer), "line": origin.line}
 
 
-def element_table(net: Network, roots: Sequence[str] = ()) -> dict[str, dict[str, Any]]:
+def element_table(net: Network, roots: Sequence[str] = (), prefer: Sequence[str] = ()
+                  ) -> dict[str, dict[str, Any]]:
     """``{element id: {"kind", "text", "source": {"file", "line"} | None}}`` for every
     declared element of ``net`` (processes expanded: ``Process.location``, ``Process.edge``).
 
@@ -74,7 +77,7 @@ def element_table(net: Network, roots: Sequence[str] = ()) -> dict[str, dict[str
 
     def add(eid: str, kind: str, text: str, origin: Any, doc: str = "") -> None:
         out.setdefault(eid, {"kind": kind, "text": text, "doc": doc,
-                             "source": _where(origin, roots)})
+                             "source": _where(origin, roots, prefer)})
 
     for p in net.params:
         add(p.name, "parameter", f"{p.name} in [{p.lo}, {p.hi}], default {p.default}"

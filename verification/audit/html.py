@@ -352,7 +352,9 @@ def render_report(evidence: Mapping[str, Any], net: Network) -> str:
     o.append(f"<section id='traces'><h2>Counterexamples and witnesses ({len(traced)})</h2>")
     for e in traced:
         kind = "witness" if e.get("holds") and e["status"] == "PROVED" else "counterexample"
-        o.append(f"<details id='trace-{_e(e['id'])}' class='trace'><summary><b>{_e(e['id'])}"
+        opened = " open" if kind == "counterexample" else ""
+        o.append(f"<details id='trace-{_e(e['id'])}' class='trace'{opened}><summary><b>"
+                 f"{_e(e['id'])}"
                  f"</b> &mdash; {kind} for <code>{_e(e['query'])}</code>, "
                  f"{len(e['trace'])} step(s)</summary>{_timeline(e, els)}</details>")
     if not traced:
