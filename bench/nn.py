@@ -36,7 +36,11 @@ def main() -> None:
     ap.add_argument("--eps", type=float, default=0.05)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-nodes", type=int, default=3000)
+    ap.add_argument("--net", metavar="F.npz",
+                    help="also measure a trained f_θ (contract file) over its declared domain")
     a = ap.parse_args()
+    if a.net:
+        trained(a.net, a.max_nodes)
     net = network(a.seed)
     x0 = np.random.default_rng(a.seed + 5).normal(size=17)
     lo, hi = x0 - a.eps, x0 + a.eps
@@ -82,6 +86,40 @@ def main() -> None:
                   f"({dc:.2f} s CPU), {res.stats['nodes']} nodes, {res.stats['lp']} LPs")
     print(f"time per property: max {max(times):.2f} s, median {float(np.median(times)):.2f} s "
           "(limit 60 s)")
+
+
+def trained(path: str, max_nodes: int) -> None:
+    """Widths on a trained f_θ: the declared domain and centred sub-boxes of 10 % and 2 % of
+    its width; complete stage on the 2 % box; the six certification properties timed there."""
+    from verification.nn import load_npz, output_bounds
+    from verification.nn.bab import check_case
+    from verification.nn.certify import certification_properties
+
+    net = load_npz(path)
+    assert net.domain is not None
+    lo, hi = net.domain
+    names = net.output_names or [f"y{j}" for j in range(net.n_out)]
+    print(f"trained f_θ {path}: layers {[L.W.shape for L in net.layers]}")
+    c = 0.5 * (lo + hi)
+    for frac in (1.0, 0.1, 0.02):
+        w = 0.5 * (hi - lo) * frac
+        meths = ("interval", "linear", "complete") if frac == 0.02 else ("interval", "linear")
+        wid = {}
+        for m in meths:
+            L, Uu = output_bounds(net, c - w, c + w, m, Options(max_nodes=200, time_limit=30.0))
+            wid[m] = Uu - L
+        ratio = wid["interval"] / wid["linear"]
+        line = "  ".join(f"{nm} {wid['interval'][j]:.4g}/{wid['linear'][j]:.4g}"
+                         + (f"/{wid['complete'][j]:.4g}" if "complete" in wid else "")
+                         for j, nm in enumerate(names))
+        print(f"  box {frac:>4} of the domain: width interval/linear{'/complete' if frac == 0.02 else ''}"
+              f": {line}; interval/linear min {ratio.min():.2f}x, mean {ratio.mean():.2f}x")
+    w = 0.5 * (hi - lo) * 0.02
+    for nm, p in certification_properties(net, c - w, c + w, (8, 72)).items():
+        t0 = time.monotonic()
+        r = check_case(net, p.cases[0], Options(max_nodes=max_nodes, time_limit=60.0))
+        print(f"  property {nm} on the 2 % box: {r.status} in {time.monotonic() - t0:.2f} s "
+              f"wall, {r.stats.get('nodes', 0)} nodes")
 
 
 if __name__ == "__main__":

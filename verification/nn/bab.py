@@ -279,7 +279,7 @@ class _Search:
                 if cb is None:
                     self.stats["empty"] += 1
                     continue
-                cub = self.node_ub(ch, cb)
+                cub = min(self.node_ub(ch, cb), -negub)  # a part is bounded by the whole
                 if self.cex is not None:
                     return self._violated("lp")
                 if self.leq_zero(cub):
@@ -450,7 +450,7 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
             cb = compute_node_bounds(s.net, s.l0, s.u0, s.obj, ch, parent=nb.bounds, start=k)
             if cb is None:
                 continue
-            cub = s.node_ub(ch, cb)
+            cub = min(s.node_ub(ch, cb), -negub)  # a part is bounded by the whole
             if cub > s.best + tol * (1 + abs(s.best)):
                 cnt += 1
                 heapq.heappush(heap, (-cub, cnt, ch, cb, md))

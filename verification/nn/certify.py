@@ -135,13 +135,14 @@ def _vol(lo: np.ndarray, hi: np.ndarray, dlo: np.ndarray, dhi: np.ndarray) -> fl
 
 def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.ndarray],
             out_dir: str | None = None, *, max_boxes: int = 256,
-            box_opts: Options | None = None, time_limit: float = 600.0,
+            box_opts: Options | None = None, time_limit: float = 600.0, bab_depth: int = 4,
             extra: dict[str, Any] | None = None) -> CertifyResult:
     """Prove the six properties over ``domain`` by box splitting (breadth-first, widest
     dimension relative to the domain, halved); a box is *proved* when all six are.
 
     ``max_boxes`` bounds the number of boxes examined (deterministic); ``time_limit`` is the
-    outer guard.  A counterexample makes the status VIOLATED; refinement goes on (within the
+    outer guard.  Boxes split fewer than ``bab_depth`` times get the root bounds (CROWN, LP)
+    only; deeper ones a ReLU branch-and-bound of ``box_opts.max_nodes`` nodes.  A counterexample makes the status VIOLATED; refinement goes on (within the
     budget) so that the proved fraction of the domain is still measured.
     Writes ``props/<name>.vnnlib`` (over the whole domain) and ``certificate.json`` to
     ``out_dir`` when given.
@@ -179,7 +180,9 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
             if quick[row]:
                 now_done.add(nm)
                 continue
-            bo = Options(**{**opts.to_json(), "seed": opts.seed + examined})
+            # shallow (large) boxes: root CROWN + LP only; B&B where boxes are small enough
+            nodes = opts.max_nodes if depth >= bab_depth else 0
+            bo = Options(**{**opts.to_json(), "seed": opts.seed + examined, "max_nodes": nodes})
             r = check_case(net, props[nm].cases[0], bo)
             if r.status == "PROVED":
                 now_done.add(nm)
@@ -231,7 +234,7 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
         "proved_boxes": proved_boxes,
         "counterexamples": cex,
         "reason": reason if status == "UNKNOWN" else None,
-        "options": {"max_boxes": max_boxes, "box": opts.to_json()},
+        "options": {"max_boxes": max_boxes, "bab_depth": bab_depth, "box": opts.to_json()},
         "stats": {"seconds": round(time.monotonic() - t0, 3)},
     }
     doc.update(extra or {})
