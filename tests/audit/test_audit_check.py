@@ -176,3 +176,35 @@ def test_usage_errors_exit_2(tmp_path, capsys):
     assert "u2" in capsys.readouterr().err
     assert main(["audit", "no-such-model", "--out", str(tmp_path / "x")]) == 2
     assert main(["audit", "diff", str(tmp_path)]) == 2
+
+
+def test_counterexamples_must_refute_and_lassos_must_close(tmp_path):
+    """The printed mission (vtxo-paper) has real counterexamples: they re-check; a trace that
+    still replays but no longer reaches a violating state, or a lasso that does not close, is
+    refuted."""
+    from verification.audit.build import build_audit
+
+    d = str(tmp_path / "paper")
+    ev = build_audit("vtxo-paper", d, robustness=False, synthesis=False)
+    assert not ev["summary"]["all_as_expected"]  # the printed model fails its catalogue
+    rep = check_audit(d, solvers=["z3"])
+    assert rep.ok, rep.problems
+    s4 = _result(ev, "VTXO-S4")
+    assert s4["status"] == "VIOLATED" and s4["trace"][0]["delay"] == "5184001"
+    s4["trace"][0]["delay"] = "5184000"  # still a run, but t0 <= COMM holds at its end
+    l1 = _result(ev, "VTXO-L1")
+    assert l1["lasso_start"] == 0
+    l1["lasso_start"] = 1
+    for e in (s4, l1):
+        with open(os.path.join(d, e["trace_file"]), encoding="utf-8") as fh:
+            doc = json.load(fh)
+        doc.update(trace=e["trace"], lasso_start=e["lasso_start"])
+        with open(os.path.join(d, e["trace_file"]), "w", encoding="utf-8") as fh:
+            fh.write(dumps(doc))
+    _save(d, ev)
+    _resign(d)
+    rep = check_audit(d, solvers=["z3"])
+    msgs = {p.item: p.message for p in rep.problems}
+    assert set(msgs) == {"VTXO-S4", "VTXO-L1"}, rep.problems
+    assert "last state satisfies" in msgs["VTXO-S4"]
+    assert "lasso_start 1 is outside" in msgs["VTXO-L1"]

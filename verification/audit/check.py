@@ -193,7 +193,9 @@ def _replay(net: Any, params: Mapping[str, int], trace: Sequence[Mapping[str, An
     from tafsm.runtime import Supervisor
 
     sup = Supervisor(net, dict(params), safe_mode=False)
-    marks: list[tuple[dict[str, str], dict[str, int]]] = []
+    # discrete state before step 0, after step 0, ...: a lasso's cycle trace[k:] starts in
+    # marks[k] and must come back to it
+    marks: list[tuple[dict[str, str], dict[str, int]]] = [(dict(sup.locations), dict(sup.vars))]
     for i, st in enumerate(trace):
         try:
             sup.delay(parse_frac(str(st.get("delay", "0"))))
@@ -208,8 +210,7 @@ def _replay(net: Any, params: Mapping[str, int], trace: Sequence[Mapping[str, An
     if lasso_start is not None:
         if not 0 <= lasso_start < len(trace):
             return sup, f"lasso_start {lasso_start} is outside the trace"
-        before = marks[lasso_start - 1] if lasso_start > 0 else None
-        if before is not None and before != marks[-1]:
+        if marks[lasso_start] != marks[-1]:
             return sup, "the lasso's cycle does not return to the discrete state it starts from"
     return sup, None
 
