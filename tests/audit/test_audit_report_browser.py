@@ -36,6 +36,7 @@ def test_report_renders_in_chromium(vtxo_audit, tmp_path):
                           "e.getAttribute('src') || e.getAttribute('href'))"
                           ".filter(u => !u.startsWith('data:') && !u.startsWith('#'))")
         traces = b.eval("document.querySelectorAll('details.trace').length")
+        elements = b.eval("document.querySelectorAll('#element-table tr.element-row').length")
         resources = b.eval("performance.getEntriesByType('resource').map(r => r.name)")
         shot = str(tmp_path / "report.png")
         b.screenshot(shot)
@@ -52,6 +53,7 @@ def test_report_renders_in_chromium(vtxo_audit, tmp_path):
     assert svgs == [[t.name, len(t.locations), len(t.edges), svgs[0][3]]] and svgs[0][3] > 100
     assert external == [] and resources == []
     assert traces == sum(1 for e in ev["results"] if e["trace"] is not None)
+    assert elements == len(ev["elements"])
     with open(shot, "rb") as fh:
         png = fh.read()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000

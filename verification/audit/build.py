@@ -565,6 +565,8 @@ def build_audit(spec: str, out: str, *, params: Mapping[str, int] | None = None,
                    or (r.get("synthesis") or {}).get("stats")} for r in done],
         "environment": environment(),
         "sections": list(section_notes),
+        "inconclusive": [{"id": e["id"], "status": e["status"], "reason": e["reason"]}
+                         for e in results if e["status"] in ("BOUNDED", "UNKNOWN")],
         "evidence_sha256": canon.sha256_bytes(ev_text.encode("utf-8")),
     }
     canon.write_atomic(os.path.join(out, "run.json"), canon.dumps(run))

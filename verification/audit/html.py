@@ -131,7 +131,8 @@ def automaton_svg(net: Network, template: str) -> str:
         eid = t.edge_id(i)
         color = "#33415c"
         out.append(f'<polyline class="edge" data-edge="{_e(eid)}" points="{path}" fill="none" '
-                   f'stroke="{color}" stroke-width="1.6" marker-end="url(#arr)"/>')
+                   f'stroke="{color}" stroke-width="1.6" marker-end="url(#arr)">'
+                   f"<title>{_e(eid)}: {_e(e.label())}</title></polyline>")
         lx, ly = el.label
         g = e.guard_text()
         sync = "" if e.sync is None else str(e.sync)
@@ -419,6 +420,24 @@ def render_report(evidence: Mapping[str, Any], net: Network) -> str:
     else:
         o.append("<p>No findings.</p>")
     o.append("</section>")
+    # model elements, with the requirements that mention them (the matrix read backwards)
+    users: dict[str, list[str]] = {}
+    for e in ev.get("results", []):
+        for x in e.get("elements", []):
+            users.setdefault(x, [])
+            if e["requirement"] not in users[x]:
+                users[x].append(e["requirement"])
+    o.append(f"<section id='elements'><h2>Model elements ({len(els)})</h2><details><summary>"
+             "every declared element, where it is written, and the requirements that mention "
+             "it</summary><table id='element-table'><tr><th>element</th><th>kind</th>"
+             "<th>declaration</th><th>source</th><th>UPPAAL export</th><th>requirements</th>"
+             "</tr>")
+    for k, d in els.items():
+        o.append(f"<tr class='element-row'><td><code>{_e(k)}</code></td><td>{_e(d.get('kind'))}"
+                 f"</td><td class='mono'>{_e(d.get('text'))}</td><td>{_e(_where(d.get('source')))}"
+                 f"</td><td>{_e(_where(d.get('export')))}</td><td>"
+                 f"{_e(', '.join(users.get(k, [])))}</td></tr>")
+    o.append("</table></details></section>")
     # files
     o.append("<section id='files'><h2>Files</h2><p class='small'>Exports: "
              + ", ".join(f"<code>{_e(f)}</code>" for f in ev.get("exports", {}).get("files", []))
