@@ -2,13 +2,15 @@
 
 Symbolic states are ``(discrete state, zone)``; the discrete part comes from the shared
 transition relation (:meth:`tafsm.semantics.System.transitions`, ``invariant``,
-``may_delay``), the zones are DBMs from :mod:`verification.dbm`.  This module is the façade of the
-package :mod:`verification.zg` (clock bounds, zone semantics, extrapolation strategies,
-passed lists, trace concretisation, the query kinds), whose searches are the algorithms of
-:mod:`verification.algorithms`, written once over the transition-system protocol.  A successor is
-``guard ∩ Z``, then the resets, then the target invariant, then (unless time may not pass in the
-target: urgent or committed location, enabled urgent synchronisation) the delay closure ``up``
-intersected with the invariant again, then the abstraction (extrapolation).
+``may_delay``), the zones are DBMs from :mod:`verification.dbm`.  A successor is
+``guard ∩ Z``, then the resets, then the target invariant, then (unless time may not pass in
+the target: urgent or committed location, enabled urgent synchronisation) the delay closure
+``up`` intersected with the invariant again, then the abstraction (extrapolation).
+
+This module is the façade of the package :mod:`verification.zg` (clock bounds, the zone
+semantics, extrapolation strategies, passed lists, trace concretisation, the query kinds),
+whose searches are the algorithms of :mod:`verification.algorithms`, written once over the
+transition-system protocol.
 
 Abstractions (``extrapolation=``)
 ---------------------------------
@@ -89,11 +91,11 @@ Evidence
 --------
 Every answer is a :class:`verification.evidence.Result` (``engine="zones"``).  A witness of
 ``E<>``/``E[]`` and a counterexample of ``A[]``/``A<>``/``-->`` is concretised into exact
-rational delays: the exact (non-extrapolated) zones are recomputed along the abstract path
-(feasible because the abstraction is a simulation), the path is refined backwards
-as a system of difference constraints over the firing times, solved for the earliest
-times on the coarsest grid ``1/N`` that works (integers whenever the path allows them;
-denominators never above the number of steps + 2; :mod:`verification.zg.trace`).  The trace is replayed on
+rational delays: the concrete runs along the abstract path (feasible because the
+abstraction is a simulation) are the solutions of a system of difference constraints over
+the firing times, solved for the earliest times on the coarsest grid ``1/N`` that works
+(integers whenever the path allows them; denominators never above the number of steps + 2;
+:mod:`verification.zg.trace`).  The trace is replayed on
 :func:`tafsm.runtime.replay` before it is returned; a trace that does not replay raises
 :class:`ConcretisationError` (a bug, never output).  Liveness counterexamples are lassos:
 ``trace[lasso_start:]`` is one iteration of the cycle (its first delay may include the end of
