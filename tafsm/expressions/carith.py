@@ -18,8 +18,7 @@ from typing import Any
 
 from ..errors import SemanticsError
 
-__all__ = ["c_div", "c_mod", "c_arith", "c_compare", "z3_c_div", "z3_c_mod", "ARITH_OPS",
-           "CMP_FUNCS"]
+__all__ = ["c_div", "c_mod", "c_arith", "c_compare", "z3_c_div", "z3_c_mod", "ARITH_OPS"]
 
 #: Integer operators of the C-like language (``<?`` is min, ``>?`` max, as in UPPAAL).
 ARITH_OPS = ("+", "-", "*", "/", "%", "<<", ">>", "&", "|", "^", "<?", ">?")
@@ -45,12 +44,8 @@ def c_div(a: int, b: int) -> int:
 
 
 def c_mod(a: int, b: int) -> int:
-    """C remainder (the sign of the dividend): ``a == b * c_div(a, b) + c_mod(a, b)``.
-
-    Raises
-    ------
-    tafsm.errors.SemanticsError
-        When ``b`` is 0.
+    """C remainder (the sign of the dividend): ``a == b * c_div(a, b) + c_mod(a, b)``; like
+    :func:`c_div` it raises :class:`~tafsm.errors.SemanticsError` when ``b`` is 0.
 
     Examples
     --------
@@ -101,17 +96,6 @@ def c_arith(op: str, a: int, b: int) -> int:
     if op == ">?":
         return max(a, b)
     raise ValueError(f"unknown integer operator {op!r}")
-
-
-#: The six comparisons as functions of two ints.
-CMP_FUNCS = {
-    "<": lambda a, b: a < b,
-    "<=": lambda a, b: a <= b,
-    "==": lambda a, b: a == b,
-    "!=": lambda a, b: a != b,
-    ">=": lambda a, b: a >= b,
-    ">": lambda a, b: a > b,
-}
 
 
 def c_compare(op: str, a: Any, b: Any) -> Any:

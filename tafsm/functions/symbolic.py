@@ -373,12 +373,8 @@ class SymbolicEnv:
 
     def _arith(self, op: str, a: Any, b: Any) -> Any:
         z3 = self.z3
-        if op == "+":
-            return a + b
-        if op == "-":
-            return a - b
-        if op == "*":
-            return a * b
+        if op in ("+", "-", "*"):
+            return _arith(op, a, b)  # the shared C arithmetic (exact on Z3 terms too)
         if op in ("/", "%"):
             self._fail_unless(b != 0)
             return z3_c_div(a, b) if op == "/" else z3_c_mod(a, b)

@@ -615,27 +615,23 @@ class Parser:
     def parse_expr(self) -> Any:
         return self.parse_imply()
 
-    def parse_imply(self) -> Any:
-        left = self.parse_or_kw()
-        while self.at("imply"):
-            line = self.next().line
-            right = self.parse_or_kw()
-            left = Binary("imply", left, right, line)
+    def _left_assoc(self, sub: Any, words: dict[str, str]) -> Any:
+        """``sub (word sub)*`` as left-nested :class:`Binary` nodes (``words``: the operator
+        written for each word)."""
+        left = sub()
+        while self.at(*words):
+            t = self.next()
+            left = Binary(words[t.text], left, sub(), t.line)
         return left
+
+    def parse_imply(self) -> Any:
+        return self._left_assoc(self.parse_or_kw, {"imply": "imply"})
 
     def parse_or_kw(self) -> Any:
-        left = self.parse_and_kw()
-        while self.at("or"):
-            line = self.next().line
-            left = Binary("||", left, self.parse_and_kw(), line)
-        return left
+        return self._left_assoc(self.parse_and_kw, {"or": "||"})
 
     def parse_and_kw(self) -> Any:
-        left = self.parse_not_kw()
-        while self.at("and"):
-            line = self.next().line
-            left = Binary("&&", left, self.parse_not_kw(), line)
-        return left
+        return self._left_assoc(self.parse_not_kw, {"and": "&&"})
 
     def parse_not_kw(self) -> Any:
         if self.at("not"):

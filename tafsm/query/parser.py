@@ -16,6 +16,7 @@ from typing import Any
 from ..errors import ModelError
 from ..expr import (
     FALSE,
+    FLIP,
     TRUE,
     And,
     BinOp,
@@ -33,7 +34,7 @@ from ..expr import (
     Ref,
     walk,
 )
-from ..expressions.carith import c_arith
+from ..expressions.carith import c_arith, c_compare
 from ..ir import Network, Query, Template
 from ..lexer import CSyntaxError, tokenize
 from .ast import (
@@ -142,16 +143,6 @@ def _neg(a: IntExpr) -> IntExpr:
         return a.arg
     return Neg(a)
 
-
-_CMP_FN: dict[str, Callable[[int, int], bool]] = {
-    "<": lambda a, b: a < b,
-    "<=": lambda a, b: a <= b,
-    "==": lambda a, b: a == b,
-    "!=": lambda a, b: a != b,
-    ">=": lambda a, b: a >= b,
-    ">": lambda a, b: a > b,
-}
-_FLIP = {"<": ">", "<=": ">=", "==": "==", "!=": "!=", ">=": "<=", ">": "<"}
 
 
 def _and(parts: Sequence[BoolExpr]) -> BoolExpr:
@@ -381,7 +372,7 @@ class _Parser:
             raise self.err("a condition cannot be compared (use && / || / imply)", tok)
         if isinstance(a, _Clock) or isinstance(b, _Clock):
             if not isinstance(a, _Clock):
-                a, b, op = b, a, _FLIP[op]
+                a, b, op = b, a, FLIP[op]
             assert isinstance(a, _Clock)
             y: str | None
             if isinstance(b, _Clock):
@@ -400,7 +391,7 @@ class _Parser:
         ia = self.as_int(a, tok)
         ib = self.as_int(b, tok)
         if isinstance(ia, IntConst) and isinstance(ib, IntConst):
-            return TRUE if _CMP_FN[op](ia.value, ib.value) else FALSE
+            return TRUE if c_compare(op, ia.value, ib.value) else FALSE
         return Cmp(op, ia, ib)
 
     def additive(self) -> Any:
