@@ -317,7 +317,8 @@ def register(sub: Any) -> None:
     g.add_argument("--workers", type=int, default=None,
                    help="engine processes (default 1; the evidence is the same for every count)")
     g.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
-                   help="per-query engine budget (default: the engines' own)")
+                   help="SMT budget per query (default 300 s, far above what vtxo needs, "
+                   "so that the evidence does not depend on the machine's load)")
     g.add_argument("--no-robustness", action="store_true")
     g.add_argument("--no-synthesis", action="store_true")
     g.add_argument("--no-sections", action="store_true",
