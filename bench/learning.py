@@ -68,7 +68,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="/tmp/tafsm-learn")
-    ap.add_argument("--scenarios", type=int, default=3, help="scenarios for the SA comparison")
+    ap.add_argument("--scenarios", type=int, default=3,
+                    help="scenarios for the optimiser comparison (0: skip)")
     a = ap.parse_args()
     cfg = load_config()
     print(f"load average at start: {os.getloadavg()}")
@@ -76,6 +77,10 @@ def main() -> None:
         one_scenario(cfg, i)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    parts = out / f"transient_{a.n}.npz.parts"
+    resumed = len(list(parts.glob("chunk_*.npz"))) if parts.exists() else 0
+    if resumed:
+        print(f"resuming: {resumed} chunks already done (their time is not counted below)")
     t0 = time.perf_counter()
     path = build_transient_dataset(cfg, a.n, out / f"transient_{a.n}.npz", seed=0,
                                    workers=a.workers, progress=False)
@@ -86,7 +91,7 @@ def main() -> None:
     t0 = time.perf_counter()
     w, res = train_transient_predictor(ds, cfg, seed=0)
     t_tr = time.perf_counter() - t0
-    write_predictor(w, out, f"transient_{a.n}")
+    write_predictor(w, out, f"ftheta_transient_{a.n}")
     print(f"training: {t_tr:.1f} s, best epoch {res.best_epoch}, held-out MSE "
           + ", ".join(f"{k} {v:.3g}" for k, v in w.meta["test_mse"].items()))
     print(f"load average at end: {os.getloadavg()}")

@@ -3,7 +3,9 @@
 Batch back ends of :func:`plants.attitude_loop.simulate_attitude` (numpy structure of
 arrays, and the numba kernel compiled from the same source) at B = 1, 1e2, 1e4, 1e5
 trials, against a naive per-trial ``scipy.integrate.solve_ivp`` loop measured in the
-same run.  Run: ``python bench/plants.py`` (about a minute).
+same run.  Run: ``python bench/plants.py`` (about a minute; ``--quick``: B = 1e4 only).
+The load average is printed before and after: the machine is shared, and the figures are
+only comparable at equal load.
 """
 
 from __future__ import annotations
@@ -71,13 +73,17 @@ def naive_rate(trials: int, steps: int) -> tuple[float, float]:
 
 def main() -> int:
     print(__doc__.strip().splitlines()[0])
-    print(f"numba available: {HAVE_NUMBA}; cores: {os.cpu_count()}")
+    print(f"numba available: {HAVE_NUMBA}; cores: {os.cpu_count()}; "
+          f"load average {os.getloadavg()}")
+    quick = "--quick" in sys.argv[1:]
     if HAVE_NUMBA:  # compile (one-lane and 16-lane SIMD drivers), start threads, untimed
         for B in (1, 4, 32):
             batch_rate(B, 10, "numba")
     naive, nsec = naive_rate(trials=10, steps=600)
     rows = [("solve_ivp loop", 10, 600, nsec, naive, float("nan"))]
     plan = {1: (3000, 400000), 100: (1000, 20000), 10_000: (60, 2000), 100_000: (10, 300)}
+    if quick:
+        plan = {10_000: (60, 2000)}
     for B, (np_steps, nb_steps) in plan.items():
         rate, sec, drift = batch_rate(B, np_steps, "numpy")
         rows.append(("numpy batch", B, np_steps, sec, rate, drift))
@@ -89,6 +95,7 @@ def main() -> int:
     for name, B, steps, sec, rate, drift in rows:
         print(f"{name:<15} {B:>7d} {steps:>7d} {sec:>8.2f} {rate:>12.3e} trial-steps/s "
               f"{rate / naive:>9.1f}x {drift:>9.1e}")
+    print(f"load average at end: {os.getloadavg()}")
     return 0
 
 

@@ -135,3 +135,26 @@ def test_bad_config_file(tmp_path) -> None:
     p.write_text("version = 1\n[transient]\nk_hi = 0.001\n")
     with pytest.raises(ConfigError, match="transient.k_lo"):
         load_config(p)
+
+
+def test_science_starts_where_the_transient_ended(cfg, tmp_path) -> None:
+    from plants.learning.science import build_science_dataset
+
+    c = load_config(overrides={**TINY, "science": {"duration": 4.0, "pop_size": 4,
+                                                   "n_gen": 2}})
+    t = build_transient_dataset(c, 3, tmp_path / "t.npz", seed=1, workers=1, backend="numpy",
+                                progress=False)
+    s = build_science_dataset(c, t, "pd", tmp_path / "s.npz", workers=1, backend="numpy",
+                              progress=False)
+    tr, sc = load_dataset(t), load_dataset(s)
+    np.testing.assert_array_equal(sc["X"][:, 0:4], tr["q_T"])   # x0^(i+1) <- x_f^(i)
+    np.testing.assert_array_equal(sc["X"][:, 4:7], tr["w_T"])
+    np.testing.assert_array_equal(sc["X"][:, 10:14], tr["qf_T"])
+    lo, hi = c["science"]["pd_lo"], c["science"]["pd_hi"]
+    assert np.all((sc["Y"][:, 2:] >= lo) & (sc["Y"][:, 2:] <= hi))
+    F = sc["front_F"][0]
+    F = F[np.all(np.isfinite(F), axis=1)]
+    # the front is non-dominated: sorted by E, e does not increase
+    assert np.all(np.diff(F[:, 0]) >= 0) and np.all(np.diff(F[:, 1]) <= 1e-15)
+    with pytest.raises(DatasetError, match="law"):
+        build_science_dataset(c, t, "lqr", tmp_path / "x.npz", progress=False)
