@@ -253,7 +253,7 @@ class PredictorGains:
                 return _fallback(fb, f"monitor: {why}")
             why_ok = why
         y = self.net(x)
-        pred = dict(zip(self.net.output_names, (float(v) for v in y)))
+        pred = {_base_name(n): float(v) for n, v in zip(self.net.output_names, y)}
         try:
             k1, k2, T = pred["k1"], pred["k2"], pred["T"]
         except KeyError as exc:
@@ -291,6 +291,17 @@ def certified_monitor(npz_path: str, certificate_path: str, fallback: GainSource
         return bool(d.use_prediction), str(d.reason)
 
     return hook
+
+
+def _base_name(name: str) -> str:
+    """An output's contract name without a unit suffix: ``T_s`` -> ``T``, ``E_J`` -> ``E``,
+    ``e_deg`` -> ``e`` (``k1``, ``k2`` unchanged).
+
+    >>> [_base_name(n) for n in ("E_J", "e_deg", "k1", "k2", "T_s", "T")]
+    ['E', 'e', 'k1', 'k2', 'T', 'T']
+    """
+    head, _, unit = name.partition("_")
+    return head if head in ("E", "e", "T") and unit else name
 
 
 def _fallback(fb: PhaseGains, reason: str) -> PhaseGains:

@@ -183,6 +183,25 @@ def _err_deg(x: FloatArray, qf: FloatArray) -> float | None:
     return math.degrees(2.0 * math.atan2(v, abs(d0)))
 
 
+def _gain_context(x: FloatArray, qf: FloatArray) -> GainContext:
+    """The gain source's view of the state, in the target frame: ``q0 = q_f* ⊗ q`` (scalar
+    part made >= 0), ``q_f = 1``, ``ω_f = 0``; body rates as they are.  The attitude
+    dynamics, the sensors and the laws are invariant under a constant rotation of the
+    reference frame, so a predictor trained on slews to targets near the identity (as
+    f_θ's declared domain is) answers for any target.  Weights ``w`` = (1, 1, 0.5): mid-range
+    of the learning set-up's ``w_E``, ``w_e``, ``w_T``."""
+    f0, f1, f2, f3 = (float(v) for v in qf)
+    q0, q1, q2, q3 = (float(v) for v in x[:4])
+    d = np.array([f0 * q0 + f1 * q1 + f2 * q2 + f3 * q3,
+                  f0 * q1 - f1 * q0 - (f2 * q3 - f3 * q2),
+                  f0 * q2 - f2 * q0 - (f3 * q1 - f1 * q3),
+                  f0 * q3 - f3 * q0 - (f1 * q2 - f2 * q1)])
+    if d[0] < 0:
+        d = -d
+    return GainContext(tuple(float(v) for v in d), tuple(float(v) for v in x[4:7]),
+                       (1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 0.5))
+
+
 def _finite_list(v: FloatArray) -> list[float | None]:
     """A JSON-safe list: non-finite entries as None."""
     return [float(a) if math.isfinite(a) else None for a in np.asarray(v, float).ravel()]
@@ -282,8 +301,7 @@ class _Loop:
             self.auv.waypoint = np.array([float(v) for v in pb.target[9:].split(",")])
         g: PhaseGains | None = None
         if pb.law not in ("none", "auv_smc"):
-            ctx = GainContext(tuple(self.plant.x[:4]), tuple(self.plant.x[4:]),
-                              tuple(self.qf), (0.0, 0.0, 0.0))
+            ctx = _gain_context(self.plant.x, self.qf)
             try:
                 g = self.gains.gains(str(pb.gains), ctx)
             except BindingError as exc:
