@@ -22,6 +22,7 @@ from ._common import (
     EXIT_OK,
     EXIT_PIPE,
     EXIT_USAGE,
+    INTERNAL_ERRORS,
     Budget,
     UsageError,
 )
@@ -142,10 +143,6 @@ def _main(argv: Sequence[str] | None) -> int:
         return EXIT_USAGE
     except Exception as exc:  # noqa: BLE001 - a bug: say so, never as an answer
         return _internal(exc)
-
-
-#: Project errors that are bugs, not answers: exit 3 (see :func:`main`).
-INTERNAL_ERRORS = frozenset({"ConcretisationError", "EngineDisagreement", "TraceReplayBug"})
 
 
 def _internal(exc: BaseException) -> int:

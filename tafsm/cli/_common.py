@@ -27,7 +27,7 @@ from ..errors import TafsmError
 from ..ir import Network
 
 __all__ = ["EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED",
-           "EXIT_PIPE", "UsageError", "Budget", "parse_params", "load_model", "print_json",
+           "EXIT_PIPE", "INTERNAL_ERRORS", "UsageError", "Budget", "parse_params", "load_model", "print_json",
            "write_text", "atomic_write", "check_output_dir", "check_output_file", "safe_filename",
            "seconds", "positive_int", "mebibytes"]
 
@@ -35,6 +35,10 @@ EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
 EXIT_PIPE = 141
+
+#: Project errors that are bugs, never answers nor usage errors: ``tafsm`` exits 3 with "internal
+#: error, please report it", and a check never reports them as UNKNOWN.
+INTERNAL_ERRORS = frozenset({"ConcretisationError", "EngineDisagreement", "TraceReplayBug"})
 
 
 class UsageError(TafsmError):

@@ -16,6 +16,7 @@ from ._common import (
     EXIT_FAIL,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    INTERNAL_ERRORS,
     Budget,
     UsageError,
     atomic_write,
@@ -272,10 +273,6 @@ def _validate_queries(net: Network, queries: list[Any], json_out: bool) -> None:
                      f"{bad[0][1].splitlines()[0]}")
 
 
-#: Errors of the engines that are bugs, never an UNKNOWN answer (see cli.main: exit 3).
-_BUG_CLASSES = ("ConcretisationError", "EngineDisagreement", "TraceReplayBug")
-
-
 def _status_cell(r: Any) -> str:
     st = r.status + (f"({r.bound})" if r.status == "BOUNDED" and r.bound is not None else "")
     if r.value is not None:
@@ -355,7 +352,7 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
     """Check each query in turn under ``budget``; what the budget stops is UNKNOWN with the
     reason (``interrupted``, wall-clock, memory), never the engine's partial answer.
 
-    Engine errors that are bugs (:data:`_BUG_CLASSES`, or any exception outside the project's
+    Engine errors that are bugs (``INTERNAL_ERRORS``, or any exception outside the project's
     error tree) propagate: the command fails with exit 3.  A :class:`~tafsm.errors.ModelError`
     propagates too (exit 2).  Other project errors (the model raises during the search, an
     unsupported construct) are UNKNOWN with the error as the reason.
@@ -398,7 +395,7 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
                 except ModelError:
                     raise
                 except TafsmError as exc:
-                    if type(exc).__name__ in _BUG_CLASSES:
+                    if type(exc).__name__ in INTERNAL_ERRORS:
                         raise
                     r = Result(q.formula, UNKNOWN, engine, reason=f"{type(exc).__name__}: {exc}")
                 if budget.tripped is not None:  # it ran while the budget tripped: not an answer
