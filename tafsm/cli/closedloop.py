@@ -114,6 +114,8 @@ def cmd_simulate(a: argparse.Namespace) -> int:
 
     if not (a.record_dt > 0):
         raise UsageError("--record-dt must be a positive number of seconds")
+    if not 0.0 <= a.fault_prob <= 1.0:
+        raise UsageError("--fault-prob must be in [0, 1]")
     if a.horizon is not None:
         from tafsm.errors import InvalidDelay
         from tafsm.runtime import to_time
@@ -123,7 +125,10 @@ def cmd_simulate(a: argparse.Namespace) -> int:
         except InvalidDelay as exc:
             raise UsageError(f"--horizon: {exc}") from None
     try:
+        from plants.closedloop.scenario import ScenarioConfig
+
         run = simulate(net, bindings=b, params=parse_params(a.param), seed=a.seed,
+                       config=ScenarioConfig(fault_prob=a.fault_prob),
                        faults=_faults(a.fault), gains=_gains(a), horizon=a.horizon,
                        backend=a.backend, record_dt=a.record_dt)
         conf = conformance(net, run)
@@ -252,6 +257,9 @@ def cmd_smc(a: argparse.Namespace) -> int:
 
 def _common(s: argparse.ArgumentParser) -> None:
     s.add_argument("model")
+    s.add_argument("--fault-prob", type=float, default=0.0,
+                   help="probability of a sampled torque fault in the first science visit "
+                   "(replay a campaign's run with its --seed and --fault-prob)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE")
     s.add_argument("--bindings", metavar="FILE.json",
                    help="location/event bindings (default: the VTXO bindings)")
@@ -291,8 +299,6 @@ def register(sub: Any) -> None:
     s.add_argument("--alpha", type=float, default=0.05)
     s.add_argument("--beta", type=float, default=0.05)
     s.add_argument("--max-runs", type=int, default=100_000, help="SPRT run limit")
-    s.add_argument("--fault-prob", type=float, default=0.0,
-                   help="probability of a torque fault in the first science visit")
     s.add_argument("--executor", choices=["process", "dask", "serial"], default="process",
                    help="process pool (default), a local Dask cluster, or serial")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")

@@ -80,6 +80,13 @@ def test_smc_estimate_sprt_and_bad_queries(tmp_path, capsys) -> None:  # type: i
     assert rc == 0 and "Clopper-Pearson" in text and "runs 4" in text
     doc = json.loads(ev.read_text())
     assert len(doc["runs_detail"]) == 4 and all("seed" in r for r in doc["runs_detail"])
+    # a campaign's run replays from its seed with the simulate command
+    r1 = doc["runs_detail"][1]
+    rc = main(["simulate", "vtxo", "--seed", str(r1["seed"]), "--horizon", H, "--backend",
+               "python", "--json"])
+    again = json.loads(capsys.readouterr().out)
+    assert rc == 0 and again["seed"] == r1["seed"] and again["complete"] == r1["complete"]
+    assert (again["max_science_pointing_deg"] <= 0.18) == r1["satisfied"]
     rc = main(["smc", "vtxo", "--query", "Pr[<= 5184001](<> Mission.NextObject)", "--sprt",
                "0.9", "--delta", "0.05", "--executor", "serial", "--backend", "python",
                "--no-progress", "--json"])
