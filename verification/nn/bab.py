@@ -463,7 +463,17 @@ def _maximise(s: _Search, root: NodeBounds, tol: float = 1e-6) -> tuple[float, f
 def output_bounds(net: ReluNetwork, lo: np.ndarray, hi: np.ndarray, method: str = "linear",
                   opts: Options | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Rigorous bounds ``[L_j, U_j]`` of every float64 output over the box ``[lo, hi]``
-    (``complete``: the B&B upper end of the max and of the min)."""
+    (``complete``: the B&B upper end of the max and of the min).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from verification.nn.network import Layer, ReluNetwork
+    >>> net = ReluNetwork([Layer(np.array([[1.0, -1.0]]), np.array([0.0]), True)])
+    >>> L, U = output_bounds(net, np.zeros(2), np.ones(2), "linear")
+    >>> bool(L[0] <= 0.0 and 1.0 <= U[0] < 1.0 + 1e-9)
+    True
+    """
     L, Uu = np.zeros(net.n_out), np.zeros(net.n_out)
     for j in range(net.n_out):
         e = [Fraction(0)] * net.n_out

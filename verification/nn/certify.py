@@ -146,6 +146,16 @@ def certify(net: ReluNetwork, u2: tuple[int, int], domain: tuple[np.ndarray, np.
     budget) so that the proved fraction of the domain is still measured.
     Writes ``props/<name>.vnnlib`` (over the whole domain) and ``certificate.json`` to
     ``out_dir`` when given.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from verification.nn.network import Layer, ReluNetwork
+    >>> net = ReluNetwork([Layer(np.array([[0.0], [0.0], [0.5], [0.5], [10.0]]),
+    ...                          np.array([1.0, 1.0, 1.0, 1.0, 40.0]), True)])
+    >>> res = certify(net, (8, 72), (np.array([0.0]), np.array([1.0])))
+    >>> res.status, res.fraction_proved, len(res.boxes)
+    ('PROVED', 1.0, 1)
     """
     dlo, dhi = np.asarray(domain[0], float), np.asarray(domain[1], float)
     if dlo.shape != (net.n_in,) or dhi.shape != (net.n_in,):
