@@ -109,3 +109,25 @@ def test_u2_interval_from_the_synthesis() -> None:
 
     info = u2_interval(get_model("vtxo"))
     assert info["interval"] == [8, 72] and info["complete"]
+
+
+def test_cli_nn_certify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from tafsm.cli import main
+    from verification.nn import save_npz
+
+    save_npz(_predictor(12.0), str(tmp_path / "ok.npz"))
+    save_npz(_predictor(30.0), str(tmp_path / "bad.npz"))
+    base = ["nn", "certify", "vtxo", "--u2", "8:72", "--max-boxes", "4"]
+    assert main([*base, "--net", str(tmp_path / "ok.npz"), "--out", str(tmp_path / "o1")]) == 0
+    doc = json.loads((tmp_path / "o1" / "certificate.json").read_text())
+    assert doc["status"] == "PROVED" and doc["model"] == "vtxo" and doc["fraction_proved"] == 1.0
+    assert "PROVED: 1.000000 of the domain" in capsys.readouterr().out
+    assert main([*base, "--net", str(tmp_path / "bad.npz"), "--out", str(tmp_path / "o2"),
+                 "--json"]) == 1
+    assert json.loads(capsys.readouterr().out)["status"] == "VIOLATED"
+    assert main([*base[:3], "--u2", "9", "--net", str(tmp_path / "ok.npz"),
+                 "--out", str(tmp_path / "o3")]) == 2
+    (tmp_path / "dom.json").write_text('{"lo": [0, 0], "hi": [1, 1]}')
+    assert main([*base, "--net", str(tmp_path / "ok.npz"), "--domain", str(tmp_path / "dom.json"),
+                 "--out", str(tmp_path / "o4")]) == 2
+    assert "17 entries" in capsys.readouterr().err
