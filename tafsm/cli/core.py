@@ -1,4 +1,5 @@
-"""The core commands: show, lint, run, check, synth, export, import and verify (the main job)."""
+"""The core commands: show, lint, run, replay, check, synth, export, import and verify (the
+main job)."""
 
 from __future__ import annotations
 
@@ -199,6 +200,43 @@ class _TraceSink:
             os.replace(self.tmp, self.path)
         else:
             os.unlink(self.tmp)
+
+
+# ---- replay -----------------------------------------------------------------------------
+
+
+def cmd_replay(a: argparse.Namespace) -> int:
+    """Re-check a trace file: every recorded state on the supervisor, and (with ``--query``
+    or an evidence file's own query) the claim it witnesses or refutes."""
+    from verification.certificates import recheck_trace
+
+    from ..loader import check_model_file
+
+    try:
+        check_model_file(a.trace)
+    except ModelError as exc:
+        raise UsageError(f"TRACE {exc}") from None
+    net = load_model(a.model)
+    params = parse_params(a.param) or None
+    query, lasso = a.query, None
+    try:
+        with open(a.trace, encoding="utf-8") as fh:
+            doc = json.loads(fh.read())
+    except (ValueError, UnicodeDecodeError):
+        doc = None  # JSON lines (a run trace), or not JSON: replay says which
+    if isinstance(doc, dict) and isinstance(doc.get("trace"), list):  # an evidence object
+        query = query or doc.get("query")
+        lasso = doc.get("lasso_start")
+        if params is None and isinstance(doc.get("options"), dict):
+            params = doc["options"].get("params") or None
+    res = recheck_trace(net, params, a.trace, query, lasso_start=lasso)
+    if a.json:
+        print_json({"model": net.name, "model_sha256": net.sha256(), "trace": a.trace,
+                    "ok": res.ok, "claim": res.claim, "reason": res.reason})
+    else:
+        print(f"{a.trace}: {'ok' if res.ok else 'REFUSED'}: {res.claim}"
+              + ("" if res.reason is None else f": {res.reason}"))
+    return EXIT_OK if res.ok else EXIT_FAIL
 
 
 # ---- check ------------------------------------------------------------------------------
@@ -703,6 +741,18 @@ def register(sub: Any) -> None:
     s.add_argument("--max-steps", type=positive_int, default=1_000_000)
     s.add_argument("--json", action="store_true")
     s.set_defaults(fn=cmd_run)
+
+    s = sub.add_parser("replay", help="re-check a trace file (run trace or counterexample)",
+                       description="Replay TRACE (the JSON lines of 'tafsm run --trace', or a "
+                       "trace / evidence JSON of 'tafsm check --trace-out') on the supervisor: "
+                       "every recorded state must be the replayed one, and the trace must "
+                       "witness or refute its query.  Exit 0 ok, 1 refused, 2 unreadable.")
+    s.add_argument("model")
+    s.add_argument("trace", metavar="TRACE")
+    s.add_argument("--param", action="append", metavar="NAME=VALUE")
+    s.add_argument("--query", default=None, help="the claim (default: the evidence's query)")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(fn=cmd_replay)
 
     s = sub.add_parser("check", help="model-check queries (default: the model's catalogue)",
                        description="Exit 0 as expected, 1 a property fails or a query is "

@@ -293,3 +293,29 @@ def test_memory_budget_is_unknown_memory_and_the_next_query_runs(capsys, monkeyp
     assert first["status"] == "UNKNOWN" and first["reason"].startswith("memory")
     assert first["stats"]["peak_mib"] > limit - 10 and "seconds" in first["stats"]
     assert second["status"] == "PROVED"
+
+
+def test_replay_command_checks_run_traces_and_evidence(capsys, tmp_path):
+    trace = tmp_path / "run.jsonl"
+    assert run(capsys, "run", "vtxo", "--trace", str(trace))[0] == 0
+    code, out, _ = run(capsys, "replay", "vtxo", str(trace), "--query", "E<> Mission.End")
+    assert code == 0 and "ok: evidence for E<> Mission.End" in out
+    lines = trace.read_text().splitlines()
+    rec = json.loads(lines[3])
+    rec["locations"] = {"Mission": "End"}  # an edited state
+    forged = tmp_path / "forged.jsonl"
+    forged.write_text("\n".join(lines[:3] + [json.dumps(rec)] + lines[4:]) + "\n")
+    code, out, _ = run(capsys, "replay", "vtxo", str(forged))
+    assert code == 1 and "REFUSED" in out and "recorded locations" in out
+    # a counterexample cut short no longer refutes its query
+    outdir = tmp_path / "traces"
+    run(capsys, "check", "vtxo-paper", "--query", "A[] (Mission.Transient imply "
+        "Mission.t2 <= u2)", "--trace-out", str(outdir))
+    (ev,) = outdir.iterdir()
+    assert run(capsys, "replay", "vtxo-paper", str(ev))[0] == 0
+    doc = json.loads(ev.read_text())
+    doc["trace"] = doc["trace"][:1]
+    ev.write_text(json.dumps(doc))
+    code, out, _ = run(capsys, "replay", "vtxo-paper", str(ev))
+    assert code == 1 and "every state of the trace satisfies" in out
+    assert run(capsys, "replay", "vtxo", str(tmp_path / "none.json"))[0] == 2
