@@ -432,7 +432,7 @@ class _Loop:
             rp_fire: tuple[Fraction, float] | None = None
             snap = None
             if self.relpos is not None and pb.relpos:
-                snap = self.relpos.snapshot()
+                snap = (self.relpos.snapshot(), self.rp_t, c["rp_max"])
                 rp_fire = self._relpos_run(limit, rp_rule)
                 if rp_fire is not None:
                     n = math.ceil((rp_fire[0] - self.tp) / h)
@@ -468,7 +468,8 @@ class _Loop:
                 c["k_env"] = frac_str(t_begin + r.k_env * h)
             if r.status in (2, 3):
                 if snap is not None and self.relpos is not None:
-                    self.relpos.restore(snap)
+                    self.relpos.restore(snap[0])
+                    self.rp_t, c["rp_max"] = snap[1], snap[2]
                 self.sup_time_to(self.tp)
                 kind = "non-finite" if r.status == 2 else "diverged"
                 val = _finite_list(self.plant.x)
@@ -479,7 +480,8 @@ class _Loop:
                 te = self.tp
                 if snap is not None and self.relpos is not None and (
                         rp_fire is None or rp_fire[0] > te):
-                    self.relpos.restore(snap)
+                    self.relpos.restore(snap[0])
+                    self.rp_t, c["rp_max"] = snap[1], snap[2]
                     self._relpos_run(te, None)
                 err = _err_deg(self.plant.x, self.qf)
                 return te, rule.event, "pointing_deg", float("nan") if err is None else err

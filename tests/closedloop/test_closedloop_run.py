@@ -251,3 +251,32 @@ def test_gain_source_without_the_key_stops_the_run() -> None:
     run = simulate(NET, seed=1, bindings=_b(Science={"gains": "nope"}), **PY)
     _assert_partial(run, "gains", "Science")
     assert run.failure.value == "nope"
+
+
+def _relpos(**rule: float) -> dict:
+    b = _b()
+    b["relpos"]["enabled"] = True
+    if rule:
+        b["events"][1].update(rule)
+    return b
+
+
+def test_range_rule_raises_accuracy_lost_on_the_relative_grid() -> None:
+    run = simulate(NET, seed=2, horizon=T_SCI + 60, bindings=_relpos(above=0.0, for_s=1.0),
+                   **PY)
+    ev = run.events[0]
+    assert ev["signal"] == "range_error_m" and ev["event"] == "accuracy_lost"
+    assert parse_frac(ev["time"]) == T_SCI + 2  # two 1 s relative steps into Science
+    assert run.phases[3]["steps"] == 20  # the attitude stopped at the same instant
+    assert run.phases[4]["location"] == "Stabilization"
+    assert conformance(NET, run)["replay"]["ok"]
+
+
+def test_attitude_event_rolls_the_relative_channel_back_to_its_instant() -> None:
+    f = Fault("Science", 1, 120.0, 60.0, (2e-3, 0.0, 0.0))
+    run = simulate(NET, seed=1, horizon=T_SCI + 400, faults=[f], bindings=_relpos(), **PY)
+    assert run.events[0]["signal"] == "pointing_deg"
+    sci, stab = run.phases[3], run.phases[4]
+    assert stab["location"] == "Stabilization" and sci["max_range_error_m"] is not None
+    assert stab["max_range_error_m"] is not None and stab["max_range_error_m"] < 1.0
+    assert conformance(NET, run)["conforms"]
