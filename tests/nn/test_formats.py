@@ -140,3 +140,36 @@ def test_cli_nn_check_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert r.returncode == 2 and "undeclared variable 'Z'" in r.stderr
     r = _tafsm("nn", "check", str(tmp_path / "missing.onnx"), str(tmp_path / "good.vnnlib"))
     assert r.returncode == 2
+
+
+def test_vnncomp_style_onnx_matmul_add_flatten(tmp_path: Path) -> None:
+    """Input [1, 1, 1, n], Flatten, MatMul + Add biases, Sub/Div normalisation (VNN-COMP)."""
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+
+    r = np.random.default_rng(3)
+    W1 = r.normal(size=(4, 5)).astype(np.float32)   # MatMul: x (1x4) @ W1 (4x5)
+    b1 = r.normal(size=5).astype(np.float32)
+    W2 = r.normal(size=(5, 2)).astype(np.float32)
+    b2 = r.normal(size=2).astype(np.float32)
+    mean = np.full(4, 0.25, np.float32)
+    std = np.full(4, 2.0, np.float32)
+    inits = [numpy_helper.from_array(a, n) for a, n in
+             ((W1, "W1"), (b1, "b1"), (W2, "W2"), (b2, "b2"), (mean, "m"), (std, "s"))]
+    nodes = [helper.make_node("Sub", ["x", "m"], ["a"]), helper.make_node("Div", ["a", "s"], ["b"]),
+             helper.make_node("Flatten", ["b"], ["f"]),
+             helper.make_node("MatMul", ["f", "W1"], ["h"]), helper.make_node("Add", ["h", "b1"], ["hb"]),
+             helper.make_node("Relu", ["hb"], ["r"]),
+             helper.make_node("MatMul", ["r", "W2"], ["o"]), helper.make_node("Add", ["o", "b2"], ["y"])]
+    g = helper.make_graph(nodes, "v", [helper.make_tensor_value_info("x", TensorProto.FLOAT, [1, 1, 1, 4])],
+                          [helper.make_tensor_value_info("y", TensorProto.FLOAT, [1, 2])], inits)
+    p = str(tmp_path / "v.onnx")
+    onnx.save(helper.make_model(g, opset_imports=[helper.make_opsetid("", 13)]), p)
+    net = load_onnx(p)
+    assert [L.relu for L in net.layers] == [True, False] and [o for o, _ in net.pre] == ["sub", "div"]
+    x = r.normal(size=4)
+    z = np.maximum(((x - 0.25) / 2.0) @ W1.astype(float) + b1, 0) @ W2.astype(float) + b2
+    assert np.allclose(net.evaluate(x), z)
+    ort = pytest.importorskip("onnxruntime")
+    y = ort.InferenceSession(p).run(None, {"x": x.reshape(1, 1, 1, 4).astype(np.float32)})[0][0]
+    assert np.allclose(y, z, atol=1e-4)
