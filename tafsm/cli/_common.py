@@ -27,9 +27,9 @@ from ..errors import TafsmError
 from ..ir import Network
 
 __all__ = ["EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED",
-           "EXIT_PIPE", "INTERNAL_ERRORS", "UsageError", "Budget", "parse_params", "load_model", "print_json",
-           "write_text", "atomic_write", "check_output_dir", "check_output_file", "safe_filename",
-           "seconds", "positive_int", "mebibytes"]
+           "EXIT_PIPE", "INTERNAL_ERRORS", "UsageError", "Budget", "parse_params", "load_model",
+           "print_json", "write_text", "atomic_write", "new_file_mode", "check_output_dir",
+           "check_output_file", "safe_filename", "seconds", "positive_int", "mebibytes"]
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 EXIT_INTERNAL = 3
@@ -160,6 +160,13 @@ def _is_regular(path: str) -> bool:
         return False
 
 
+def new_file_mode() -> int:
+    """The mode ``open()`` would give a new file (0666 less the umask); ``mkstemp`` uses 0600."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def atomic_write(path: str, text: str) -> None:
     """Write ``text`` to ``path`` atomically: a temporary file in the same folder, then
     :func:`os.replace` (a reader never sees half a file; a failure leaves the old one).
@@ -175,6 +182,7 @@ def atomic_write(path: str, text: str) -> None:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, new_file_mode())
         os.replace(tmp, path)
     except BaseException:
         try:

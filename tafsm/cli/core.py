@@ -25,6 +25,7 @@ from ._common import (
     check_output_file,
     load_model,
     mebibytes,
+    new_file_mode,
     parse_params,
     positive_int,
     print_json,
@@ -197,6 +198,7 @@ class _TraceSink:
         if self.direct:
             return
         if keep:
+            os.chmod(self.tmp, new_file_mode())
             os.replace(self.tmp, self.path)
         else:
             os.unlink(self.tmp)

@@ -319,3 +319,38 @@ def test_replay_command_checks_run_traces_and_evidence(capsys, tmp_path):
     code, out, _ = run(capsys, "replay", "vtxo-paper", str(ev))
     assert code == 1 and "every state of the trace satisfies" in out
     assert run(capsys, "replay", "vtxo", str(tmp_path / "none.json"))[0] == 2
+
+
+TICK = '''from tafsm import NetworkBuilder
+
+net = NetworkBuilder("tick")
+t = net.template("T")
+x = t.clock("x")
+t.location("A", initial=True, invariant=x <= 1)
+t.edge("A", "A", guard=x >= 1, reset=[x], name="tick")
+net.process("P", t)
+network = net.build()
+'''
+
+
+def test_ctrl_c_during_run_keeps_a_replayable_trace(tmp_path):
+    from tafsm.loader import load_model
+    from tafsm.runtime import replay
+
+    model = tmp_path / "tick.py"
+    model.write_text(TICK)
+    trace = tmp_path / "tick.jsonl"
+    p = subprocess.Popen([sys.executable, "-m", "tafsm", "run", str(model), "--until", "1e9",
+                          "--trace", str(trace)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()  # wait until the run has begun writing (its temporary trace file)
+    while not any(f.name.startswith(".tick.jsonl.") for f in tmp_path.iterdir()):
+        assert time.monotonic() - t0 < 60 and p.poll() is None
+        time.sleep(0.05)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=TIMEOUT)
+    code = p.returncode
+    assert code == 130 and "Traceback" not in err
+    assert oct(trace.stat().st_mode & 0o777) != "0o600"  # an ordinary file, not a temp file's
+    assert replay(load_model(str(model)), None, str(trace)).ok
