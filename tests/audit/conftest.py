@@ -3,13 +3,9 @@ worker), reused read-only by the determinism, check, diff and report tests."""
 
 from __future__ import annotations
 
-import os
 import shutil
-import sys
 
 import pytest
-
-sys.path.insert(0, os.path.dirname(__file__))  # the chromium helper next to this file
 
 
 @pytest.fixture(scope="session")

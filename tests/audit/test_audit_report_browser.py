@@ -9,7 +9,8 @@ import os
 import shutil
 
 import pytest
-from chromium import Browser, find_chromium
+
+from .chromium import Browser, find_chromium
 
 CHROMIUM = find_chromium()
 FIGURE = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "figures", "audit",

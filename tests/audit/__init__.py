@@ -1,0 +1,1 @@
+"""Tests of the audit folder (verification.audit, tafsm audit)."""
