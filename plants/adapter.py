@@ -49,8 +49,13 @@ from .controllers.relpos import PDRelPos, SMCRelPos
 from .orbit import relpos_rhs
 from .spacecraft import J_NOMINAL, attitude_rhs
 
-__all__ = ["DomainAdapter", "TunableAdapter", "SpacecraftAttitudeAdapter",
-           "RelativePositionAdapter", "AUVAdapter"]
+__all__ = [
+    "AUVAdapter",
+    "DomainAdapter",
+    "RelativePositionAdapter",
+    "SpacecraftAttitudeAdapter",
+    "TunableAdapter",
+]
 
 FloatArray = NDArray[np.float64]
 

@@ -16,7 +16,8 @@ transient tuning problem by batched SA (:mod:`.problems`, :mod:`.optimise`) and 
 
 Work is split in fixed chunks of consecutive scenario indices.  Each finished chunk is
 written atomically to ``OUT.parts/`` before the next is started, so an interrupted run
-resumes where it stopped (same config and seed required; nothing is recomputed or lost).
+resumes where it stopped (same config, seed, size, chunk and code required — the parts
+record them; nothing is recomputed or lost).
 Chunks run in a process pool (``workers``, default: all cores).  A scenario's result does
 not depend on the chunk size, the worker count or the order (per-scenario seeds, per-trial
 kernel streams), so the final file is byte-identical whatever the parallelism.
@@ -142,7 +143,8 @@ def _chunk_job(args: tuple[str, dict[str, Any], int, int, int, str, dict[str, An
 
 def _manifest(cfg: dict[str, Any], n: int, seed: int, chunk: int) -> dict[str, Any]:
     return {"format": DATASET_FORMAT, "kind": "transient", "n": int(n), "seed": int(seed),
-            "chunk": int(chunk), "config_sha256": config_sha256(cfg)}
+            "chunk": int(chunk), "config_sha256": config_sha256(cfg),
+            "code_sha256": code_version()["source_sha256"]}
 
 
 def build_transient_dataset(

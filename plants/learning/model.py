@@ -115,7 +115,8 @@ class TrainResult:
     model : FThetaMLP (best validation state).
     train_idx, val_idx, test_idx : index arrays of the split.
     test_mse : (n_out,) held-out MSE per output in the outputs' units (squared).
-    test_mse_scaled : (n_out,) held-out MSE of the standardised outputs ``(y − mean)/std``.
+    test_mse_scaled : (n_out,) held-out MSE of the normalised outputs ``y / norm`` (norm: the
+        training range of each output unless the caller gives one).
     history : list of ``(epoch, train loss, val loss)``.
     best_epoch : int.
     """
@@ -134,7 +135,7 @@ def train_mlp(
     X: ArrayLike, Y: ArrayLike, *, floors: Sequence[float], hidden: Sequence[int] = (64, 64),
     epochs: int = 400, batch_size: int = 64, lr: float = 3e-3, weight_decay: float = 0.0,
     val_fraction: float = 0.2, test_fraction: float = 0.1, patience: int = 40,
-    optimizer: str = "adam", seed: int = 0,
+    optimizer: str = "adam", seed: int = 0, mse_norm: Sequence[float] | None = None,
 ) -> TrainResult:
     """Fit f_θ to ``(X, Y)`` (rows are samples); deterministic for a given ``seed``.
 
@@ -149,6 +150,9 @@ def train_mlp(
     optimizer : training settings (``optimizer`` ``"adam"`` or ``"nadam"``).
     seed : int
         Seeds the split, the initial weights and the batch order.
+    mse_norm : (n_out,), optional
+        Divisors of the errors in :attr:`TrainResult.test_mse_scaled` (default: each
+        output's range over the training rows).
 
     Returns
     -------
@@ -221,10 +225,13 @@ def train_mlp(
             pred = model(torch.tensor(Xa, dtype=torch.float32)).double().numpy()
     if n_test:
         err = pred[test_idx] - Ya[test_idx]
-        ystd = Ya[train_idx].std(axis=0)
-        ystd = np.where(ystd > 1e-12, ystd, 1.0)
+        if mse_norm is None:
+            norm = Ya[train_idx].max(axis=0) - Ya[train_idx].min(axis=0)
+        else:
+            norm = np.asarray(mse_norm, dtype=np.float64)
+        norm = np.where(norm > 1e-12, norm, 1.0)
         mse = np.mean(err ** 2, axis=0)
-        mse_s = np.mean((err / ystd) ** 2, axis=0)
+        mse_s = np.mean((err / norm) ** 2, axis=0)
     else:
         mse = mse_s = np.full(n_out, np.nan)
     return TrainResult(model, train_idx, val_idx, test_idx, mse, mse_s, hist, best[1])

@@ -54,6 +54,24 @@ def reference_at(qf: FloatArray, wf: FloatArray, t: FloatArray) -> FloatArray:
     return Q.qmul(qf, Q.from_rotvec(wf * np.asarray(t, dtype=float)[:, None]))
 
 
+def along_run(run: Any, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Cumulative energy, error angle [rad], attitude and rate at every step of a recorded run.
+
+    Each has ``nsteps + 1`` columns (time ``n·dt`` for ``n = 0 .. nsteps``); the energy is
+    the kernel's trapezoid rule ``½dt(|τ_kᵀω_k| + |τ_kᵀω_{k+1}|)`` summed up to step ``n``.
+    """
+    rec = run.rec  # (B, nsteps, 11): state before step r, torque held over it, angle
+    B = rec.shape[0]
+    w_all = np.concatenate([rec[:, :, 4:7], run.x_final[:, None, 4:7]], axis=1)
+    tau = rec[:, :, 7:10]
+    p = 0.5 * dt * (np.abs(np.sum(tau * w_all[:, :-1], axis=2))
+                    + np.abs(np.sum(tau * w_all[:, 1:], axis=2)))
+    Ecum = np.concatenate([np.zeros((B, 1)), np.cumsum(p, axis=1)], axis=1)
+    ang = np.concatenate([rec[:, :, 10], np.radians(run.err_final_deg)[:, None]], axis=1)
+    q_all = np.concatenate([rec[:, :, 0:4], run.x_final[:, None, 0:4]], axis=1)
+    return Ecum, ang, q_all, w_all
+
+
 class TransientProblem:
     """The transient tuning problem of a batch of scenarios (see the module docstring).
 
@@ -130,15 +148,8 @@ class TransientProblem:
             streams=sc.streams[rep])
         self.n_evals += S * P
         self.trial_steps += S * P * self.nsteps
-        rec = run.rec  # (B, nsteps, 11): state before step r, torque held over it, angle
-        B = rec.shape[0]
-        w_all = np.concatenate([rec[:, :, 4:7], run.x_final[:, None, 4:7]], axis=1)
-        tau = rec[:, :, 7:10]
-        p = 0.5 * t["dt"] * (np.abs(np.sum(tau * w_all[:, :-1], axis=2))
-                             + np.abs(np.sum(tau * w_all[:, 1:], axis=2)))
-        Ecum = np.concatenate([np.zeros((B, 1)), np.cumsum(p, axis=1)], axis=1)
-        ang = np.concatenate([rec[:, :, 10], np.radians(run.err_final_deg)[:, None]], axis=1)
-        q_all = np.concatenate([rec[:, :, 0:4], run.x_final[:, None, 0:4]], axis=1)
+        Ecum, ang, q_all, w_all = along_run(run, t["dt"])
+        B = Ecum.shape[0]
         ar = np.arange(B)
         w = sc.w[rep]
         n_lo = int(math.ceil(t["T_lo"] / t["dt"] - 1e-9))

@@ -39,13 +39,17 @@ from numpy.typing import NDArray
 
 from .._rng import seed_streams
 from .config import config_sha256
-from .dataset import DATASET_FORMAT, load_dataset, run_chunks
+from .dataset import DATASET_FORMAT, code_version, load_dataset, run_chunks
 from .errors import DatasetError
 from .optimise import nsga2_front
 from .problems import ScienceProblem
 
-__all__ = ["build_science_dataset", "science_chunk", "science_output_names",
-           "SCIENCE_INPUT_NAMES"]
+__all__ = [
+    "SCIENCE_INPUT_NAMES",
+    "build_science_dataset",
+    "science_chunk",
+    "science_output_names",
+]
 
 SCIENCE_INPUT_NAMES: tuple[str, ...] = (
     "q_0", "q_1", "q_2", "q_3", "w_1", "w_2", "w_3", "w_E", "w_e", "w_T",
@@ -127,7 +131,8 @@ def build_science_dataset(
         raise DatasetError(f"n = {n}: the transient dataset has {total} scenarios")
     man = {"format": DATASET_FORMAT, "kind": f"science-{law}", "n": n, "seed": int(seed),
            "chunk": int(chunk), "config_sha256": config_sha256(cfg),
-           "source_sha256": src["meta"]["content_sha256"]}
+           "source_sha256": src["meta"]["content_sha256"],
+           "code_sha256": code_version()["source_sha256"]}
     extra_meta = {"input_names": list(SCIENCE_INPUT_NAMES),
                   "output_names": list(science_output_names(law)),
                   "e_measure": "mean geodesic angle over the final tail [deg]"}

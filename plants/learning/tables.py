@@ -6,7 +6,7 @@ r"""The paper's learning tables and figures, regenerated from datasets and predi
 * Table ``tab:omega_f`` — terminal rate ``ω(T)`` statistics [deg/s];
 * mission compliance — the held-out scenarios re-simulated in closed loop with the DNN's
   ``(k1, k2, T)``: ``P99(e) < 0.09°`` and ``P99(E) < 0.5 J`` (``e``: geodesic angle θ);
-* science — held-out MSE (standardised outputs) of the SMC vs PD predictors, their predicted
+* science — held-out MSE (normalised outputs) of the SMC vs PD predictors, their predicted
   gains and closed-loop ``(e, E)`` for two weight settings (Table ``tab:k_perf``), and the
   SMC Pareto front (PNG).
 
@@ -31,9 +31,9 @@ from ..controllers.attitude import LyapunovAttitude
 from ..spacecraft import AttitudeDisturbance, AttitudeSensors
 from .dataset import load_dataset
 from .model import load_npz
-from .problems import ScienceProblem
+from .problems import ScienceProblem, along_run
 
-__all__ = ["describe", "paper_tables", "PAPER"]
+__all__ = ["PAPER", "describe", "paper_tables"]
 
 #: The paper's printed numbers (Tables tab:stats_dnn, tab:omega_f, tab:k_perf, §science).
 PAPER: dict[str, Any] = {
@@ -81,14 +81,8 @@ def _closed_loop_transient(cfg: dict[str, Any], ds: dict[str, Any], rows: NDArra
         streams=ds["streams"][rows])
     n = np.clip(np.round(np.clip(T, t["T_lo"], t["T_hi"]) / t["dt"]).astype(int), 1,
                 run.rec.shape[1])
-    B = len(rows)
-    w_all = np.concatenate([run.rec[:, :, 4:7], run.x_final[:, None, 4:7]], axis=1)
-    tau = run.rec[:, :, 7:10]
-    p = 0.5 * t["dt"] * (np.abs(np.sum(tau * w_all[:, :-1], 2))
-                         + np.abs(np.sum(tau * w_all[:, 1:], 2)))
-    Ecum = np.concatenate([np.zeros((B, 1)), np.cumsum(p, axis=1)], axis=1)
-    ang = np.concatenate([run.rec[:, :, 10], np.radians(run.err_final_deg)[:, None]], axis=1)
-    ar = np.arange(B)
+    Ecum, ang, _, _ = along_run(run, t["dt"])
+    ar = np.arange(len(rows))
     return np.degrees(ang[ar, n]), Ecum[ar, n]
 
 
@@ -161,6 +155,13 @@ def paper_tables(cfg: dict[str, Any], transient: str | Path, *, model: str | Pat
                    f"(the paper's ‖q − q_f‖ is ≈ θ/2)")
         out.append(f"- P99(E) = {pE:.4f} J ({'<' if pE < 0.5 else '≥'} 0.5 J: "
                    f"{'pass' if pE < 0.5 else 'FAIL'}); paper: P99(e) = 0.067°, P99(E) = 0.37 J")
+        rmse_T = float(np.sqrt(w.meta.get("test_mse", {}).get("T_s", 0.0)))
+        Tm = np.minimum(pred[:, 4] + 2.0 * rmse_T, cfg["transient"]["T_hi"])
+        e2, E2 = _closed_loop_transient(cfg, ds, test_rows, pred[:, 2:4], Tm)
+        pe2, pE2 = float(np.percentile(e2, 99)), float(np.percentile(E2, 99))
+        out.append(f"- with a duration margin, T = min(T̂ + 2·RMSE_T, T_hi) (RMSE_T = "
+                   f"{rmse_T:.1f} s): P99(e) = {pe2:.4f}° ({'pass' if pe2 < 0.09 else 'FAIL'}),"
+                   f" P99(E) = {pE2:.4f} J ({'pass' if pE2 < 0.5 else 'FAIL'})")
         out.append("- held-out MSE per output: " + ", ".join(
             f"{k} {v:.3g}" for k, v in w.meta.get("test_mse", {}).items()))
     if smc is not None and pd is not None:
@@ -189,7 +190,7 @@ def _science(cfg: dict[str, Any], smc: str | Path, pd: str | Path, seed: int,
         models[law] = (ds, w, res)
         rows.append(f"| {law.upper()} | {float(res.test_mse_scaled.mean()):.4f} | "
                     f"{PAPER['mse'][law]} |")
-    out.append("| controller | held-out MSE (standardised outputs, mean) | paper |")
+    out.append("| controller | held-out MSE (normalised outputs, mean) | paper |")
     out.append("|---|---|---|")
     out.extend(rows)
     out.append("\n### Predicted gains and closed-loop performance (science, held-out "
@@ -228,12 +229,14 @@ def _pareto_png(ds: dict[str, Any], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(5, 3.6), dpi=120)
     for r in range(min(F.shape[0], 40)):
         f = F[r][np.all(np.isfinite(F[r]), axis=1)]
-        ax.plot(f[:, 1], f[:, 0] * 1e3, ".", ms=2, color="0.7")
+        ax.plot(f[:, 1], f[:, 0], ".-", ms=2, lw=0.5, color="0.75")
     f = F[0][np.all(np.isfinite(F[0]), axis=1)]
-    ax.plot(f[:, 1], f[:, 0] * 1e3, "o-", ms=3, color="C0", label="scenario 0")
+    ax.plot(f[:, 1], f[:, 0], "o-", ms=3, color="C0", label="scenario 0")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel("e: mean error over the final tail [deg]")
-    ax.set_ylabel("E [mJ]")
-    ax.set_title("SMC science-phase Pareto fronts (NSGA-II)")
+    ax.set_ylabel("E [J]")
+    ax.set_title(f"SMC Pareto fronts, NSGA-II ({min(F.shape[0], 40)} scenarios)", fontsize=10)
     ax.legend()
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)

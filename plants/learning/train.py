@@ -61,7 +61,7 @@ def train_transient_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: 
             "dataset_sha256": ds["meta"]["content_sha256"], "n_samples": int(X.shape[0]),
             "best_epoch": int(res.best_epoch),
             "test_index": rows[res.test_idx].tolist(),
-            "test_mse_standardised": float(res.test_mse_scaled.mean()),
+            "test_mse_normalised": float(res.test_mse_scaled.mean()),
             "test_mse": dict(zip(OUTPUT_NAMES, map(float, res.test_mse), strict=True)),
             "e_measure": "geodesic angle theta at T [deg]",
             "units": {"inputs": "q unit scalar-first, omega rad/s, w dimensionless",
@@ -91,11 +91,17 @@ def train_science_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: in
     """Fit a science f_θ (17 → 2 + d: ``[E, e, gains]``) on a science dataset."""
     law = ds["meta"]["kind"].split("-", 1)[1]
     tr = cfg["train"]
-    res = train_mlp(ds["X"], ds["Y"], floors=science_floors(cfg, law), hidden=tr["hidden"],
-                    epochs=tr["epochs"], batch_size=tr["batch_size"], lr=tr["lr"],
-                    weight_decay=tr["weight_decay"], val_fraction=tr["val_fraction"],
-                    test_fraction=tr["test_fraction"], patience=tr["patience"],
-                    optimizer=tr["optimizer"], seed=seed)
+    Yd = ds["Y"]
+    box = np.asarray(cfg["science"][f"{law}_hi"]) - np.asarray(cfg["science"][f"{law}_lo"])
+    # normalise errors of E, e by their data range and of the gains by the search box, so
+    # that a gain pinned at a bound (range ~ 0) does not blow the figure up
+    norm = [float(np.ptp(Yd[:, 0])), float(np.ptp(Yd[:, 1])), *box.tolist()]
+    res = train_mlp(ds["X"], Yd, floors=science_floors(cfg, law),
+                    hidden=tr["hidden"], epochs=tr["epochs"], batch_size=tr["batch_size"],
+                    lr=tr["lr"], weight_decay=tr["weight_decay"],
+                    val_fraction=tr["val_fraction"], test_fraction=tr["test_fraction"],
+                    patience=tr["patience"], optimizer=tr["optimizer"], seed=seed,
+                    mse_norm=norm)
     X = ds["X"]
     span = X.max(axis=0) - X.min(axis=0)
     meta = {"kind": f"science-{law}", "seed": int(seed), "train": tr,
@@ -104,7 +110,8 @@ def train_science_predictor(ds: dict[str, Any], cfg: dict[str, Any], *, seed: in
             "best_epoch": int(res.best_epoch), "test_index": res.test_idx.tolist(),
             "test_mse": dict(zip(ds["meta"]["output_names"], map(float, res.test_mse),
                                  strict=True)),
-            "test_mse_standardised": float(res.test_mse_scaled.mean()),
+            "test_mse_normalised": float(res.test_mse_scaled.mean()),
+            "mse_normalisation": "E, e by their data range; gains by the search box width",
             "domain": "bounding box of the science dataset's inputs (+1 % margin)"}
     w = MLPWeights.from_module(res.model, ds["meta"]["input_names"], ds["meta"]["output_names"],
                                X.min(axis=0) - 0.01 * span, X.max(axis=0) + 0.01 * span, meta)

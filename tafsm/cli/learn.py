@@ -86,18 +86,20 @@ def cmd_train(a: argparse.Namespace) -> int:
 
     ds = load_dataset(a.dataset)
     w, res = train_any(ds, _config(a), seed=a.seed)
-    name = a.name or Path(a.dataset).stem
+    name = a.name or f"{Path(a.dataset).stem}_ftheta"
+    if (Path(a.out_dir) / f"{name}.npz").resolve() == Path(a.dataset).resolve():
+        raise UsageError(f"--name {name!r} would overwrite the dataset {a.dataset}")
     npz, onnx_path = write_predictor(w, a.out_dir, name)
     doc = {"npz": str(npz), "onnx": str(onnx_path), "best_epoch": res.best_epoch,
            "test_mse": dict(zip(w.output_names, map(float, res.test_mse), strict=True)),
-           "test_mse_standardised": float(res.test_mse_scaled.mean())}
+           "test_mse_normalised": float(res.test_mse_scaled.mean())}
     if a.json:
         print_json(doc)
     else:
         print(f"wrote {npz} and {onnx_path} (best epoch {res.best_epoch})")
         for k, v in doc["test_mse"].items():
             print(f"  held-out MSE {k:>6}: {v:.4g}")
-        print(f"  held-out MSE, standardised outputs (mean): {doc['test_mse_standardised']:.4g}")
+        print(f"  held-out MSE, normalised outputs (mean): {doc['test_mse_normalised']:.4g}")
     return EXIT_OK
 
 
@@ -207,7 +209,7 @@ def register(sub: Any) -> None:
     q = ls.add_parser("train", help="train f_theta on a dataset; write NAME.npz and NAME.onnx")
     q.add_argument("--dataset", required=True)
     q.add_argument("--out-dir", required=True)
-    q.add_argument("--name", default=None)
+    q.add_argument("--name", default=None, help="file stem (default: DATASET_ftheta)")
     q.add_argument("--json", action="store_true")
     common(q)
     q.set_defaults(fn=cmd_train)

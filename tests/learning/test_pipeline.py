@@ -92,10 +92,10 @@ def test_optimisers_find_known_optimum() -> None:
     r1 = batched_sa(lambda U: f(np.concatenate([U, U]))[:1], 3, [np.random.default_rng(0)],
                     chains=8, iterations=80, step_end=0.005)
     assert np.array_equal(r1.x[0], r.x[0])
-    x, c, _ = scipy_dual_annealing(lambda x: f(np.stack([x, x])[:, None, :])[0, 0], 3, seed=1,
+    x, _, _ = scipy_dual_annealing(lambda x: f(np.stack([x, x])[:, None, :])[0, 0], 3, seed=1,
                                    maxfun=2000)
     assert np.allclose(x, opt[0], atol=1e-3)
-    x, c, _ = scipy_de(lambda X: np.sum((X - opt[0]) ** 2, axis=1), 3, seed=1, popsize=10,
+    x, _, _ = scipy_de(lambda X: np.sum((X - opt[0]) ** 2, axis=1), 3, seed=1, popsize=10,
                        maxiter=60)
     assert np.allclose(x, opt[0], atol=0.02)
 
