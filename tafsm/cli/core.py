@@ -456,10 +456,9 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
     return results
 
 
-def _stopped_early(budget: Budget) -> int:
+def _stopped_early(budget: Budget, when: str = "before any query was decided") -> int:
     why = budget.tripped or "interrupted"
-    print(f"tafsm: stopped before any query was decided: {budget.describe(why)}",
-          file=sys.stderr)
+    print(f"tafsm: stopped {when}: {budget.describe(why)}", file=sys.stderr)
     return EXIT_INTERRUPTED if why == "interrupted" else EXIT_FAIL
 
 
@@ -627,7 +626,7 @@ def cmd_verify(a: argparse.Namespace) -> int:
         try:
             return _verify(a, budget, lint)
         except KeyboardInterrupt:  # outside the checks (loading, lint, export)
-            return _stopped_early(budget)
+            return _stopped_early(budget, "outside the checks (loading, lint or export)")
 
 
 def _verify(a: argparse.Namespace, budget: Budget, lint: Any) -> int:
