@@ -145,7 +145,7 @@ def paper_tables(cfg: dict[str, Any], transient: str | Path, *, model: str | Pat
         out.append(f"| ω_f{i + 1} | {_fmt(wT[:, i].mean())} | {_fmt(wT[:, i].var())} | "
                    f"{_fmt(np.percentile(wT[:, i], 99))} | {_fmt(np.percentile(wT[:, i], 1))} "
                    f"| {p[0]} / {p[1]} / {p[2]} / {p[3]} |")
-    if pred is not None:
+    if pred is not None and w is not None:
         e, E = _closed_loop_transient(cfg, ds, test_rows, pred[:, 2:4], pred[:, 4])
         pe, pE = float(np.percentile(e, 99)), float(np.percentile(E, 99))
         out.append(f"\n### Mission compliance, {test_rows.size} held-out scenarios in closed "
@@ -170,10 +170,10 @@ def paper_tables(cfg: dict[str, Any], transient: str | Path, *, model: str | Pat
     if out_dir is not None:
         from .model import atomic_write_bytes
 
-        d = Path(out_dir)
-        d.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(d / "learning_tables.md", text.encode())
-        files.insert(0, d / "learning_tables.md")
+        od = Path(out_dir)
+        od.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(od / "learning_tables.md", text.encode())
+        files.insert(0, od / "learning_tables.md")
     return text, files
 
 
