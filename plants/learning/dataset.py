@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 
 from .config import config_sha256
 from .errors import DatasetError
-from .model import atomic_write_bytes, npz_bytes
+from ._io import atomic_write_bytes, npz_bytes
 from .optimise import batched_sa
 from .problems import TransientProblem
 from .sampling import INPUT_NAMES, sample_scenarios

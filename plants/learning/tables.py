@@ -30,7 +30,7 @@ from ..attitude_loop import simulate_attitude
 from ..controllers.attitude import LyapunovAttitude
 from ..spacecraft import AttitudeDisturbance, AttitudeSensors
 from .dataset import load_dataset
-from .model import load_npz
+from .weights import load_npz
 from .problems import ScienceProblem, along_run
 
 __all__ = ["PAPER", "describe", "paper_tables"]
@@ -168,7 +168,7 @@ def paper_tables(cfg: dict[str, Any], transient: str | Path, *, model: str | Pat
         out.extend(_science(cfg, smc, pd, seed, out_dir, files))
     text = "\n".join(out) + "\n"
     if out_dir is not None:
-        from .model import atomic_write_bytes
+        from ._io import atomic_write_bytes
 
         od = Path(out_dir)
         od.mkdir(parents=True, exist_ok=True)

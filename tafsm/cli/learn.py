@@ -133,7 +133,7 @@ def _read_inputs(a: argparse.Namespace, n_in: int) -> Any:
 def cmd_predict(a: argparse.Namespace) -> int:
     import numpy as np
 
-    from plants.learning.model import load_npz
+    from plants.learning.weights import load_npz
 
     w = load_npz(a.model)
     X = _read_inputs(a, w.n_in)

@@ -11,7 +11,7 @@ from tafsm.cli import main
 
 
 def test_predict_ok_and_outside_domain(example_model, capsys) -> None:
-    from plants.learning.model import load_npz
+    from plants.learning.weights import load_npz
 
     w = load_npz(example_model.npz)
     mid = 0.5 * (w.domain_lo + w.domain_hi)
