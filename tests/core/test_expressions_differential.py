@@ -79,18 +79,32 @@ valuations = st.tuples(
     st.lists(st.integers(ARR[1], ARR[2]), min_size=ARR[0], max_size=ARR[0]),
 )
 
-SYM = {"a": z3.Int("a"), "b": z3.Int("b")}
-CELLS = tuple(z3.Int(f"arr{k}") for k in range(ARR[0]))
+class _Vocab:
+    """Z3 symbols of the valuation in a private context, made per example: nothing depends on
+    what else in the process uses (or interrupts) Z3's contexts."""
 
+    def __init__(self):
+        self.ctx = z3.Context()
+        self.sym = {"a": z3.Int("a", self.ctx), "b": z3.Int("b", self.ctx)}
+        self.cells = tuple(z3.Int(f"arr{k}", self.ctx) for k in range(ARR[0]))
 
-def _leaf(name):
-    if name in SYM:
-        return Leaf((SYM[name],), (RANGES[name],))
-    if name == "arr":
-        return Leaf(CELLS, ((ARR[1], ARR[2]),) * ARR[0], True)
-    if name == "K":
-        return Leaf((K,), ((K, K),))
-    return Leaf(T, tuple((x, x) for x in T), True)
+    def leaf(self, name):
+        if name in self.sym:
+            return Leaf((self.sym[name],), (RANGES[name],))
+        if name == "arr":
+            return Leaf(self.cells, ((ARR[1], ARR[2]),) * ARR[0], True)
+        if name == "K":
+            return Leaf((K,), ((K, K),))
+        return Leaf(T, tuple((x, x) for x in T), True)
+
+    def subst(self, term, val):
+        a, b, arr = val
+        ctx = self.ctx
+        pairs = [(self.sym["a"], z3.IntVal(a, ctx)), (self.sym["b"], z3.IntVal(b, ctx))]
+        pairs += [(c, z3.IntVal(v, ctx)) for c, v in zip(self.cells, arr)]
+        t = term if not isinstance(term, (bool, int)) else (
+            z3.BoolVal(term, ctx) if isinstance(term, bool) else z3.IntVal(term, ctx))
+        return z3.simplify(z3.substitute(t, *pairs))
 
 
 def _bounds(name, idx):
@@ -113,15 +127,6 @@ def _cells(val):
     return out
 
 
-def _subst(term, val):
-    a, b, arr = val
-    pairs = [(SYM["a"], z3.IntVal(a)), (SYM["b"], z3.IntVal(b))]
-    pairs += [(c, z3.IntVal(v)) for c, v in zip(CELLS, arr)]
-    t = term if not isinstance(term, (bool, int)) else (
-        z3.BoolVal(term) if isinstance(term, bool) else z3.IntVal(term))
-    return z3.simplify(z3.substitute(t, *pairs))
-
-
 def _concrete(fn, vals):
     try:
         return fn(vals), True
@@ -134,14 +139,15 @@ def _concrete(fn, vals):
 def test_integer_expressions_agree(e, val):
     vals = _cells(val)
     want, ok = _concrete(SYSTEM.compile_int(e, RESOLVE), vals)
-    term, df, iv = Translator(_leaf).int_term(e)
-    assert z3.is_true(_subst(df, val)) == ok, (str(e), val)
-    env = SymbolicEnv(SYSTEM, None, vals)
+    voc = _Vocab()
+    term, df, iv = Translator(voc.leaf).int_term(e)
+    assert z3.is_true(voc.subst(df, val)) == ok, (str(e), val)
+    env = SymbolicEnv(SYSTEM, None, vals, ctx=voc.ctx)
     got_sym = z3.simplify(env.int_term(e))
     assert z3.is_true(z3.simplify(env.ok)) == ok, (str(e), val)
     static = interval(e, _bounds)
     if ok:
-        assert _subst(term, val).as_long() == want, (str(e), val)
+        assert voc.subst(term, val).as_long() == want, (str(e), val)
         assert got_sym.as_long() == want, (str(e), val)
         for end, cmp in ((static[0], lambda x: x <= want), (static[1], lambda x: x >= want)):
             assert end is None or cmp(end), (str(e), val, static, want)
@@ -153,13 +159,14 @@ def test_integer_expressions_agree(e, val):
 def test_conditions_agree(e, val):
     vals = _cells(val)
     want, ok = _concrete(SYSTEM.compile_bool(e, RESOLVE), vals)
-    term, df = Translator(_leaf).bool_term(e)
-    assert z3.is_true(_subst(df, val)) == ok, (str(e), val)
-    env = SymbolicEnv(SYSTEM, None, vals)
+    voc = _Vocab()
+    term, df = Translator(voc.leaf).bool_term(e)
+    assert z3.is_true(voc.subst(df, val)) == ok, (str(e), val)
+    env = SymbolicEnv(SYSTEM, None, vals, ctx=voc.ctx)
     got_sym = z3.simplify(env.bool_term(e))
     assert z3.is_true(z3.simplify(env.ok)) == ok, (str(e), val)
     if ok:
-        assert z3.is_true(_subst(term, val)) == want, (str(e), val)
+        assert z3.is_true(voc.subst(term, val)) == want, (str(e), val)
         assert z3.is_true(got_sym) == want, (str(e), val)
 
 
@@ -179,10 +186,11 @@ def test_interval_division_is_sound_and_exact_at_the_corners(op):
 
 
 def test_z3_c_division_matches_the_concrete_one():
-    x, y = z3.Ints("x y")
+    ctx = z3.Context()
+    x, y = z3.Ints("x y", ctx)
     for a, b in itertools.product(range(-5, 6), [-3, -2, -1, 1, 2, 3]):
         for f, g in ((carith.z3_c_div, carith.c_div), (carith.z3_c_mod, carith.c_mod)):
-            assert z3.simplify(z3.substitute(f(x, y), (x, z3.IntVal(a)), (y, z3.IntVal(b)))
-                               ).as_long() == g(a, b)
-            assert z3.simplify(f(z3.IntVal(a), b)).as_long() == g(a, b)
+            sub = ((x, z3.IntVal(a, ctx)), (y, z3.IntVal(b, ctx)))
+            assert z3.simplify(z3.substitute(f(x, y), *sub)).as_long() == g(a, b)
+            assert z3.simplify(f(z3.IntVal(a, ctx), b)).as_long() == g(a, b)
             assert f(a, b) == g(a, b)

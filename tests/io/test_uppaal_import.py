@@ -106,13 +106,14 @@ def test_symbolic_execution_matches_the_interpreter():
     states = []
     for lst, n in (([0, 1, 2, 0], 3), ([0, 2, 0, 0], 2), ([0, 0, 0, 0], 1), ([1, 0, 0, 0], 1)):
         states.append(lst + [n])
+    ctx = z3.Context()  # private: independent of whatever else uses Z3's default context
     for vals in states:
-        cells = [z3.Int(f"v{i}") for i in range(len(vals))]
-        env = SymbolicEnv(s, gate, cells, z3=z3)
-        guard = env.bool(fe.edge.data_guard)
+        cells = [z3.Int(f"v{i}", ctx) for i in range(len(vals))]
+        env = SymbolicEnv(s, gate, cells, z3=z3, ctx=ctx)
+        guard = env.bool_term(fe.edge.data_guard)
         for u in fe.edge.updates:
             env.update(u)
-        sub = [(c, z3.IntVal(v)) for c, v in zip(cells, vals)]
+        sub = [(c, z3.IntVal(v, ctx)) for c, v in zip(cells, vals)]
         got_guard = z3.is_true(z3.simplify(z3.substitute(guard, *sub)))
         assert got_guard == fe.data_guard(tuple(vals))
         concrete = list(vals)
@@ -202,7 +203,8 @@ def test_symbolic_execution_of_every_edge_matches_the_interpreter(name):
         for k in range(d.size or 1):
             decls[off + k] = (d.lo, d.hi)
     n = len(s.var_names)
-    cells = [z3.Int(f"v{i}") for i in range(n)]
+    ctx = z3.Context()  # private: independent of whatever else uses Z3's default context
+    cells = [z3.Int(f"v{i}", ctx) for i in range(n)]
     checked = 0
     for p in s.processes:
         for fe in p.edges:
@@ -210,8 +212,8 @@ def test_symbolic_execution_of_every_edge_matches_the_interpreter(name):
                 continue
             for _ in range(6):
                 vals = [rnd.randint(*decls[i]) for i in range(n)]
-                sub = [(c, z3.IntVal(v)) for c, v in zip(cells, vals)]
-                env = SymbolicEnv(s, p.index, cells, z3=z3)
+                sub = [(c, z3.IntVal(v, ctx)) for c, v in zip(cells, vals)]
+                env = SymbolicEnv(s, p.index, cells, z3=z3, ctx=ctx)
                 try:
                     want_guard = fe.data_guard(tuple(vals)) if fe.data_guard else True
                     concrete = list(vals)
@@ -227,7 +229,7 @@ def test_symbolic_execution_of_every_edge_matches_the_interpreter(name):
                     failed = False
                 except (RangeError, AssertionError):
                     failed = True
-                g = env.bool(fe.edge.data_guard)
+                g = env.bool_term(fe.edge.data_guard)
                 for u in fe.edge.updates:
                     if not hasattr(u, "clock"):
                         env.update(u)
