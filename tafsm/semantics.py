@@ -76,12 +76,9 @@ __all__ = [
     "atom_constraints",
     "satisfies",
     "delay_window",
-    "INF",
     "c_div",
     "c_mod",
 ]
-
-INF = 1 << 62  # "no bound", shared with verification.dbm
 
 
 def bound(c: int, strict: bool) -> int:
