@@ -40,7 +40,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import NamedTuple, Protocol, TypeVar
 
-from .errors import ModelError, RangeError, SemanticsError
+from .errors import ModelError, RangeError
 from .expr import (
     And,
     BinOp,
@@ -48,7 +48,6 @@ from .expr import (
     BoolExpr,
     ClockConstraint,
     Cmp,
-    Expr,
     Index,
     IntConst,
     IntExpr,
@@ -57,8 +56,8 @@ from .expr import (
     Or,
     Ref,
 )
-from .ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
 from .expressions.carith import c_div, c_mod  # C division, written once
+from .ir import Assign, Edge, Effect, IntDecl, Network, Reset, Template
 from .names import lookup
 
 __all__ = [
