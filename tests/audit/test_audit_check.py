@@ -208,3 +208,29 @@ def test_counterexamples_must_refute_and_lassos_must_close(tmp_path):
     assert set(msgs) == {"VTXO-S4", "VTXO-L1"}, rep.problems
     assert "last state satisfies" in msgs["VTXO-S4"]
     assert "lasso_start 1 is outside" in msgs["VTXO-L1"]
+
+
+def test_certificate_narrower_than_the_claim_is_refused(audit_copy):
+    """A forger narrows a robustness certificate to u2 in [48, 48] and re-generates its proof
+    files and the manifest consistently: the proof is still valid for what it states, but the
+    evidence claims the declared range [8, 72], so ``audit check`` must refuse it."""
+    from tafsm.missions import get_model
+    from verification.audit.proofs import obligations_smtlib
+
+    d = audit_copy
+    ev = _load(d)
+    e = _result(ev, "VTXO-S1@ranges")
+    cert = e["certificate"]
+    cert = cert if "format" in cert else cert["smt"]
+    assert cert["param_ranges"]["u2"] == [8, 72]
+    cert["param_ranges"]["u2"] = [48, 48]
+    files = e["proofs"]["smt"]
+    for name, text in obligations_smtlib(get_model("vtxo"), cert).items():
+        with open(os.path.join(d, *files[name].split("/")), "w", encoding="utf-8") as fh:
+            fh.write(text)
+    _save(d, ev)
+    _resign(d)
+    rep = check_audit(d)
+    assert not rep.ok
+    bad = [p for p in rep.problems if p.item == "VTXO-S1@ranges"]
+    assert bad and any("does not re-check" in p.message for p in bad), rep.problems

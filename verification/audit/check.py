@@ -256,14 +256,18 @@ def _zone_summaries(cert: Any) -> list[Mapping[str, Any]]:
 
 
 def _check_certificate(d: str, net: Any, item: str, which: str, cert: Mapping[str, Any],
-                       query: str | None, proofs: Any, rep: CheckReport) -> bool:
+                       query: str | None, proofs: Any, rep: CheckReport,
+                       claim_params: Mapping[str, int],
+                       claim_ranges: Mapping[str, tuple[int, int]] | None) -> bool:
+    """Re-check ``cert`` against the claim the *evidence* makes (``claim_params`` fixed, the
+    others over ``claim_ranges`` -- ``None``: the ranges the model declares), never against
+    the parameters the certificate says it was made for: a certificate for a narrower range
+    than the verdict claims is refused."""
     from verification.certificates import recheck
 
     from .proofs import ObligationError, obligations_smtlib, solve_smtlib
 
-    params = {k: int(v) for k, v in dict(cert.get("params", {})).items()}
-    ranges = {k: (int(v[0]), int(v[1])) for k, v in dict(cert.get("param_ranges", {})).items()}
-    res = recheck(net, cert, query, params, param_ranges=ranges)
+    res = recheck(net, cert, query, dict(claim_params), param_ranges=claim_ranges)
     rep.count("certificates re-checked (z3, verification.certificates)")
     good = True
     if not res.ok:
@@ -372,8 +376,9 @@ def _check_result(d: str, net: Any, ev: Mapping[str, Any], e: Mapping[str, Any],
                     f"verdict {status}")
         if c.get("model_sha256") != ev.get("model_sha256"):
             rep.add(item, "stale", f"the {which} certificate is for another model")
+        claimed = _int_map((e.get("options") or {}).get("params"), item, rep)
         _check_certificate(d, net, item, which, c, formula, (e.get("proofs") or {}).get(which),
-                           rep)
+                           rep, claimed, None)
     if zones and needs_proof and not certs:
         rep.trusted.append(f"{item}: zone-graph summary ({zones[0].get('stored')} states) "
                            "-- re-checking it needs a zone checker")
@@ -404,18 +409,44 @@ def _check_synthesis(d: str, net: Any, ev: Mapping[str, Any], s: Mapping[str, An
         rep.add(item, "stale", "the synthesis result is for another model hash")
     formula = str(s.get("query"))
     quant = _quantifier(net, formula)
+    names = [str(n) for n in (res.get("parameters") or [])]
+    fixed = _int_map(res.get("fixed"), item, rep)
+    universal = {str(k): (int(v[0]), int(v[1])) for k, v in dict(res.get("universal") or {})
+                 .items()}
+    boxes: dict[str, list[Any]] = {}
+    for sbox in res.get("safe") or []:
+        for eid in (sbox.get("evidence") or []) if isinstance(sbox, Mapping) else []:
+            boxes[str(eid)] = list(sbox.get("box") or [])
     for eid, x in sorted((res.get("evidence") or {}).items()):
         if not isinstance(x, Mapping):
             continue
         c = x.get("certificate")
         if isinstance(c, Mapping):
+            box = boxes.get(str(eid))
+            if box is None or len(box) != len(names):
+                rep.add(f"{item} {eid}", "inconsistent",
+                        "a certificate that backs no safe box of the synthesis result")
+                continue
+            claim = dict(universal)
+            claim.update({n: (int(b[0]), int(b[1])) for n, b in zip(names, box)})
             _check_certificate(d, net, f"{item} {eid}", "smt", c, formula,
-                               (s.get("proofs") or {}).get(eid), rep)
+                               (s.get("proofs") or {}).get(eid), rep, fixed, claim)
         tr = x.get("trace")
         if isinstance(tr, list):
             params = {k: int(v) for k, v in dict(x.get("params") or {}).items()}
             _check_trace(net, f"{item} {eid}", formula, quant, params, tr, None,
                          False if quant == "A[]" else None, rep)
+
+
+def _int_map(v: Any, item: str, rep: CheckReport) -> dict[str, int]:
+    """A ``{name: int}`` mapping from the evidence, or ``{}`` with a finding."""
+    if v is None:
+        return {}
+    try:
+        return {str(k): int(x) for k, x in dict(v).items()}
+    except (TypeError, ValueError):
+        rep.add(item, "tampered", f"parameter values {v!r} are not a name -> integer mapping")
+        return {}
 
 
 def _load_xml(d: str, rel: str, rep: CheckReport) -> Any:
