@@ -1,1 +1,5 @@
-from .cli import main; raise SystemExit(main())
+"""``python -m tafsm``: the same as the ``tafsm`` command."""
+
+from .cli import main
+
+raise SystemExit(main())

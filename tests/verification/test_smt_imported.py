@@ -252,7 +252,10 @@ def _sym_vs_concrete(net, rounds: int, seed: int, ctx=None) -> int:
                 except (SemanticsError, ValueError):
                     failed = True
                 sub = [(c, z3.IntVal(v, ctx)) for c, v in zip(cells, vals)]
-                ev = lambda t: _num(z3.substitute(t, *sub))  # noqa: E731
+
+                def ev(t, sub=sub):  # type: ignore[no-untyped-def]
+                    return _num(z3.substitute(t, *sub))
+
                 assert ev(env.complete) is True, (fe.id, vals)
                 assert ev(env.ok) is (not failed), (fe.id, vals)
                 if not failed:

@@ -96,7 +96,7 @@ def candidate_lemmas(enc: Encoding) -> list[z3.BoolRef]:
     if reach is not None:
         out.append(reach)
     inv, _ = enc.invariant(s.L, s.V, s.X)
-    if not (inv is True):
+    if inv is not True:
         out.append(inv if isinstance(inv, z3.BoolRef) else z3.BoolVal(bool(inv), ctx))
     # bounds compared with each clock, as terms over the current cells
     bounds: dict[int, list[z3.ArithRef]] = {c: [z3.RealVal(0, ctx)]
