@@ -24,8 +24,9 @@ class ExportError(ModelError):
     """The target format cannot express a construct of the model faithfully."""
 
 
-from .tchecker import to_tchecker
-from .uppaal import to_uppaal_queries, to_uppaal_xml
+# the exporters import ExportError from this package, so they come after it
+from .tchecker import to_tchecker  # noqa: E402
+from .uppaal import to_uppaal_queries, to_uppaal_xml  # noqa: E402
 
 #: The built-in models written to ``models/uppaal/``.
 MODELS = ("vtxo", "vtxo-paper")

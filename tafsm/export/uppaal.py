@@ -561,7 +561,7 @@ def _template_xml(w: _Writer, t: Template) -> None:
         x, y = el.label
         row = 0
 
-        def label(kind: str, text: str) -> None:
+        def label(kind: str, text: str, x: int = x, y: int = y) -> None:
             nonlocal row
             w.text_el(3, "label", text, f' kind="{kind}"' + _xy((x, y + 17 * row)))
             row += text.count("\n") + 1
