@@ -14,7 +14,11 @@ from dataclasses import dataclass
 
 from .errors import ModelError, SourceRef
 
-__all__ = ["CSyntaxError", "Token", "tokenize"]
+__all__ = ["CSyntaxError", "Token", "tokenize", "MAX_LITERAL_DIGITS"]
+
+#: The longest integer literal accepted (the language's integers are bounded; a longer literal
+#: is a mistake or an attack on the quadratic int/str conversion).
+MAX_LITERAL_DIGITS = 100
 
 
 class CSyntaxError(ModelError):
@@ -104,6 +108,10 @@ def tokenize(text: str, line0: int = 1, comments: list[tuple[int, str]] | None =
             if not s.isdigit():
                 raise CSyntaxError(f"floating-point literal {s} (doubles are not supported)",
                                    line, "double", column=col)
+            if len(s) > MAX_LITERAL_DIGITS:
+                raise CSyntaxError(f"an integer literal with {len(s)} digits (at most "
+                                   f"{MAX_LITERAL_DIGITS} digits are accepted)", line,
+                                   "literal", column=col)
             out.append(Token("num", s, line, col))
         else:
             out.append(Token(kind, s, line, col))  # type: ignore[arg-type]

@@ -19,6 +19,7 @@ rates, external libraries, channel priorities, ``break``/``continue``, ``switch`
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -774,11 +775,50 @@ class Parser:
 # entry points
 
 
+#: The deepest parse tree accepted (nested parentheses, operators, blocks); deeper input is
+#: refused with a clear message instead of exhausting Python's recursion limit later on.
+MAX_NESTING = 200
+
+
+def _depth(root: Any) -> int:
+    """The depth of a parse tree (iteratively: it must not recurse itself)."""
+    best = 0
+    stack: list[tuple[Any, int]] = [(root, 1)]
+    while stack:
+        node, d = stack.pop()
+        if isinstance(node, (list, tuple)):
+            stack.extend((c, d) for c in node)
+            continue
+        fields = getattr(node, "__dataclass_fields__", None)
+        if fields is None:
+            continue
+        best = max(best, d)
+        stack.extend((getattr(node, f), d + 1) for f in fields)
+    return best
+
+
+def _bounded(fn: Any) -> Any:
+    """Wrap a parser entry point: too deep nesting becomes a :class:`CSyntaxError`."""
+    @functools.wraps(fn)
+    def run(text: str, line0: int = 1, *args: Any, **kwargs: Any) -> Any:
+        msg = (f"nesting too deep (parentheses, operators or blocks nested more than "
+               f"{MAX_NESTING} levels)")
+        try:
+            out = fn(text, line0, *args, **kwargs)
+        except RecursionError:
+            raise CSyntaxError(msg, line0, "nesting") from None
+        if _depth(out) > MAX_NESTING:
+            raise CSyntaxError(msg, line0, "nesting")
+        return out
+    return run
+
+
 def _parser(text: str, line0: int, typedefs: set[str] | None,
             comments: list[tuple[int, str]] | None = None) -> Parser:
     return Parser(tokenize(text, line0, comments), typedefs)
 
 
+@_bounded
 def parse_expression(text: str, line0: int = 1, typedefs: set[str] | None = None) -> Any:
     """One expression (a guard, an invariant, a query body)."""
     p = _parser(text, line0, typedefs)
@@ -787,6 +827,7 @@ def parse_expression(text: str, line0: int = 1, typedefs: set[str] | None = None
     return e
 
 
+@_bounded
 def parse_expression_list(text: str, line0: int = 1, typedefs: set[str] | None = None) -> list[Any]:
     """Comma-separated expressions (an assignment label); empty text gives ``[]``."""
     p = _parser(text, line0, typedefs)
@@ -803,6 +844,7 @@ def parse_expression_list(text: str, line0: int = 1, typedefs: set[str] | None =
     return out
 
 
+@_bounded
 def parse_declarations(text: str, line0: int = 1, typedefs: set[str] | None = None,
                        comments: list[tuple[int, str]] | None = None) -> tuple[list[Any], set[str]]:
     """Declarations; returns them with the set of typedef names known afterwards."""
@@ -811,6 +853,7 @@ def parse_declarations(text: str, line0: int = 1, typedefs: set[str] | None = No
     return decls, p.typedefs
 
 
+@_bounded
 def parse_parameters(text: str, line0: int = 1, typedefs: set[str] | None = None) -> list[Param]:
     """A template's parameter list (without the parentheses)."""
     p = _parser(text, line0, typedefs)
@@ -819,6 +862,7 @@ def parse_parameters(text: str, line0: int = 1, typedefs: set[str] | None = None
     return params
 
 
+@_bounded
 def parse_select(text: str, line0: int = 1, typedefs: set[str] | None = None) -> list[tuple[str, TypeSpec, int]]:
     """A select label ``i : T, j : U`` as ``(name, type, line)`` triples."""
     p = _parser(text, line0, typedefs)
@@ -837,6 +881,7 @@ def parse_select(text: str, line0: int = 1, typedefs: set[str] | None = None) ->
     return out
 
 
+@_bounded
 def parse_sync(text: str, line0: int = 1, typedefs: set[str] | None = None) -> tuple[Any, str, int]:
     """A synchronisation label ``c!`` / ``c[e]?``: ``(channel expression, direction, line)``."""
     p = _parser(text, line0, typedefs)
@@ -849,6 +894,7 @@ def parse_sync(text: str, line0: int = 1, typedefs: set[str] | None = None) -> t
     return e, d, line
 
 
+@_bounded
 def parse_system(text: str, line0: int = 1, typedefs: set[str] | None = None,
                  comments: list[tuple[int, str]] | None = None) -> tuple[list[Any], set[str]]:
     """The system definition: declarations, instantiations ``P = T(args);`` and one

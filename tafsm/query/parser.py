@@ -53,6 +53,23 @@ from .ast import (
 
 __all__ = ["parse_query", "parse_formula", "const_value", "load_query_file"]
 
+#: The most values a ``forall``/``exists``/``sum`` quantifier is expanded over.
+MAX_QUANTIFIER_RANGE = 100_000
+
+
+def _not_too_deep(fn: Callable[[str, Network], Any]) -> Callable[[str, Network], Any]:
+    """Too deeply nested query text becomes a :class:`QuerySyntaxError`, not a RecursionError."""
+    import functools
+
+    @functools.wraps(fn)
+    def run(text: str, network: Network) -> Any:
+        try:
+            return fn(text, network)
+        except RecursionError:
+            raise QuerySyntaxError("nesting too deep (parentheses or operators nested too "
+                                   "many levels)", text, 1) from None
+    return run
+
 # --------------------------------------------------------------------------------------------
 # tokens (the language's lexer, with the query-only symbols on top)
 
@@ -129,6 +146,8 @@ def _fold(op: str, a: IntExpr, b: IntExpr) -> IntExpr:
         if y == 0:
             raise ZeroDivisionError
         return IntConst(c_arith(op, x, y))
+    if op in ("/", "%") and isinstance(b, IntConst) and b.value == 0:
+        raise ZeroDivisionError
     if op in "+-" and isinstance(b, IntConst) and b.value == 0:
         return a
     if op == "+" and isinstance(a, IntConst) and a.value == 0:
@@ -613,6 +632,9 @@ class _Parser:
         parts: list[Any] = []
         end = None
         bt = self.tok
+        if hi - lo + 1 > MAX_QUANTIFIER_RANGE:
+            raise self.err(f"{qt.text} over {hi - lo + 1} values (at most "
+                           f"{MAX_QUANTIFIER_RANGE} are expanded)", lt)
         values = list(range(lo, hi + 1))
         try:
             for v in values:
@@ -688,6 +710,7 @@ class _Parser:
                                "sup or inf", self.text, t.col)
 
 
+@_not_too_deep
 def parse_query(text: str, network: Network) -> QueryAST:
     """Parse an UPPAAL-style query against ``network``.
 
@@ -712,6 +735,7 @@ def parse_query(text: str, network: Network) -> QueryAST:
     return _Parser(text, network).query()
 
 
+@_not_too_deep
 def parse_formula(text: str, network: Network) -> BoolExpr:
     """Parse a state formula alone (``P.loc && x < 3``)."""
     ps = _Parser(text, network)

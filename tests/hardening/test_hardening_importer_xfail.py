@@ -75,8 +75,6 @@ def test_undefined_entity_without_doctype_is_refused(tmp_path):  # handled alrea
 # ---- item 5: undefined entities are never dropped ------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: an undefined entity is dropped when the "
-                   "file has a DOCTYPE naming an external DTD (UPPAAL's own)")
 def test_undefined_entity_with_the_uppaal_doctype_is_refused(tmp_path):
     refused(tmp_path, model_xml(inv="x &lt;= 1&zero;", doctype=UPPAAL_DOCTYPE), "zero")
 
@@ -84,27 +82,22 @@ def test_undefined_entity_with_the_uppaal_doctype_is_refused(tmp_path):
 # ---- importer tracebacks -------------------------------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: unknown XML encoding name -> LookupError")
 def test_unknown_xml_encoding_is_a_model_error(tmp_path):
     refused(tmp_path, model_xml(enc="klingon-8"), "klingon-8")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: guard x != y between clocks -> ValueError")
 def test_clock_disequality_guard_is_a_model_error(tmp_path):
     refused(tmp_path, model_xml(guard="x != y"), "!=")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: a 5000-digit literal -> int/str digit limit")
 def test_a_5000_digit_literal_is_a_model_error(tmp_path):
     refused(tmp_path, model_xml(decl="int[0,10] m = " + "9" * 5000 + ";"), "digits")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: a dangling <init ref> does not name the id")
 def test_dangling_init_ref_names_the_id(tmp_path):
     refused(tmp_path, model_xml(init="nope"), "nope")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: a dangling <source ref> does not name the id")
 def test_dangling_source_ref_names_the_id(tmp_path):
     refused(tmp_path, model_xml(src="ghost"), "ghost")
 
@@ -139,8 +132,6 @@ def test_marker_input_must_be_a_channel_name(tmp_path):
 # ---- deep nesting: iterative parsing or a bounded depth with a clear message -------------
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in the C-like parser -> "
-                   "RecursionError")
 @pytest.mark.parametrize("case", ["parens", "nots", "sum", "ternary", "blocks"])
 def test_deep_nesting_in_declarations_and_labels(tmp_path, case):
     n = 20_000  # far beyond Python's recursion limit (1000)
@@ -182,8 +173,6 @@ def test_malformed_queries_are_model_errors(q):  # handled already: keep them so
         parse_query(q, _vtxo())
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: division by a constant zero in a query is "
-                   "accepted (UNKNOWN at check time instead of a query error)")
 @pytest.mark.parametrize("q", ["E<> Mission.obj / 0 == 1", "E<> Mission.obj % 0 == 1"])
 def test_division_by_constant_zero_in_a_query(q):
     from verification.queries import parse_query
@@ -192,7 +181,6 @@ def test_division_by_constant_zero_in_a_query(q):
         parse_query(q, _vtxo())
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in queries -> RecursionError")
 @pytest.mark.parametrize("q", ["E<> " + "(" * 20_000 + "Mission.End" + ")" * 20_000,
                                "E<> " + "!" * 20_000 + "Mission.End"], ids=["parens", "nots"])
 def test_deep_nesting_in_queries(q):
@@ -202,7 +190,6 @@ def test_deep_nesting_in_queries(q):
         parse_query(q, _vtxo())
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: deep nesting in a .q file -> RecursionError")
 def test_deep_nesting_in_a_query_file(tmp_path):
     from verification.queries import load_query_file, parse_query
 
@@ -238,8 +225,6 @@ def _bounded(code: str, seconds: float, mem_mib: int = 1024) -> subprocess.Compl
         pytest.fail(f"no answer within {seconds} s")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: forall over 10^9 values is expanded at "
-                   "parse time (hangs / exhausts memory)")
 def test_forall_over_a_huge_range_is_refused_up_front():
     p = _bounded("""
         from tafsm.missions import get_model

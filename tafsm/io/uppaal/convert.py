@@ -215,6 +215,9 @@ class _Conv:
     def clock_cmp(self, e: C.Binary) -> BoolExpr:
         op = e.op
         lt, rt = self.clock_term(e.left), self.clock_term(e.right)
+        if op == "!=" and (lt is not None or rt is not None):
+            self.fail(f"'{self.imp._text(e)}': a clock disequality is a disjunction, which "
+                      "guards and invariants cannot hold", e)
         if lt is not None and rt is not None:
             if lt[1] is None and rt[1] is None:  # x op y  ->  x - y op 0
                 return self._cc(lt[0], rt[0], op, IntConst(0), e)
@@ -227,9 +230,6 @@ class _Conv:
         else:
             self.fail(f"clock constraint '{self.imp._text(e)}' is not of the form 'x ~ c' or "
                       "'x - y ~ c'", e)
-        if op == "!=":
-            self.fail(f"'{self.imp._text(e)}': a clock disequality is a disjunction, which "
-                      "guards and invariants cannot hold", e)
         if self.mentions_clock(bound_e):
             self.fail(f"clock constraint '{self.imp._text(e)}' is not of the form 'x ~ c'", e)
         b = self.int_expr(bound_e)

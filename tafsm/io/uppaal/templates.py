@@ -138,7 +138,11 @@ class _TemplateBuilder:
         if init is None or init.attrs.get("ref") not in ids:
             if not locs:
                 self.fail("template has no locations", node.line)
-            self.fail("no (valid) <init ref=...> initial location", (init or node).line)
+            if init is None:
+                self.fail("no <init ref=...> initial location", node.line)
+            ref = init.attrs.get("ref")
+            self.fail(f"<init ref={ref!r}> names no location of the template" if ref is not None
+                      else "<init> has no ref attribute", init.line)
         initial = ids[init.attrs["ref"]]
         edges: list[Edge] = []
         for k, tn in enumerate(node.findall("transition")):
@@ -182,8 +186,14 @@ class _TemplateBuilder:
     def transition(self, k: int, tn: XNode, ids: dict[str, str]) -> list[Edge]:
         imp = self.imp
         s, t = tn.find("source"), tn.find("target")
-        if s is None or t is None or s.attrs.get("ref") not in ids or t.attrs.get("ref") not in ids:
-            self.fail(f"transition #{k} has no valid source/target", tn.line)
+        for tag, n in (("source", s), ("target", t)):
+            if n is None:
+                self.fail(f"transition #{k} has no <{tag}>", tn.line)
+            ref = n.attrs.get("ref")
+            if ref not in ids:
+                self.fail(f"transition #{k}: <{tag} ref={ref!r}> names no location of the "
+                          "template" if ref is not None else
+                          f"transition #{k}: <{tag}> has no ref attribute", n.line)
         src, tgt = ids[s.attrs["ref"]], ids[t.attrs["ref"]]
         where = f"{self.where}, transition #{k} ({src} -> {tgt})"
         labels: dict[str, tuple[str, int]] = {}

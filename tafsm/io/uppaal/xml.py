@@ -97,6 +97,11 @@ def parse_xml(data: str | bytes, filename: str = "<string>") -> XNode:
     def external(*args: Any) -> int:
         raise _Refused("an external entity reference is refused (XXE protection)", line())
 
+    def skipped(name: str, is_parameter_entity: int) -> None:
+        # expat skips (drops) an undefined entity when the DOCTYPE names an external DTD
+        raise _Refused(f"undefined entity &{name}; (entities other than the five XML ones "
+                       "are refused)", line())
+
     parser.StartElementHandler = start
     parser.EndElementHandler = end
     parser.CharacterDataHandler = chars
@@ -105,10 +110,14 @@ def parse_xml(data: str | bytes, filename: str = "<string>") -> XNode:
     parser.UnparsedEntityDeclHandler = entity
     parser.NotationDeclHandler = entity
     parser.ExternalEntityRefHandler = external
+    parser.SkippedEntityHandler = skipped
     try:
         parser.Parse(raw, True)
     except _Refused as exc:
         raise ModelError(exc.msg, "XML", SourceRef(filename, exc.line)) from None
+    except LookupError as exc:  # an XML declaration naming an encoding Python does not know
+        raise ModelError(f"unsupported XML encoding: {exc}", "XML",
+                         SourceRef(filename, 1)) from None
     except expat.ExpatError as exc:
         msg = expat.errors.messages.get(exc.code, str(exc)) if hasattr(exc, "code") else str(exc)
         raise ModelError(f"malformed XML: {msg} (column {exc.offset + 1})", "XML",
