@@ -109,8 +109,6 @@ def _vtxo_xml() -> str:
     return to_uppaal_xml(get_model("vtxo"))
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: @tafsm markers with wrong value types -> "
-                   "TypeError / ValueError / AttributeError")
 @pytest.mark.parametrize("old,new", [
     ('"lo": 8,', '"lo": "eight",'),
     ('"hi": 72,', '"hi": [72],'),
@@ -123,8 +121,6 @@ def test_markers_with_wrong_value_types(tmp_path, old, new):
     refused(tmp_path, src.replace(old, new), "@tafsm")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: a marker with an input channel that is not "
-                   "a name is accepted")
 def test_marker_input_must_be_a_channel_name(tmp_path):
     refused(tmp_path, _vtxo_xml().replace('"input": "accuracy_lost"', '"input": 3'), "@tafsm")
 
@@ -145,8 +141,6 @@ def test_deep_nesting_in_declarations_and_labels(tmp_path, case):
     refused(tmp_path, text)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: 100k-deep JSON in a @tafsm marker -> "
-                   "RecursionError")
 def test_deep_json_in_a_marker(tmp_path):
     src = _vtxo_xml().replace('{"network": "vtxo", "time_unit": "s"}',
                               '{"network": "vtxo", "time_unit": "s", "x": '

@@ -3,7 +3,6 @@ the query list, composing the other stages into a :class:`tafsm.ir.Network`."""
 
 from __future__ import annotations
 
-import json
 from itertools import product
 from typing import Any
 
@@ -39,6 +38,7 @@ from .markers import (
     _doc_of,
     _only_comment,
     _query_description,
+    decode_marker,
 )
 from .scopes import Scope, Sym, TypeInfo, _NotConst, _Sink, _auto_name, _stem
 from .templates import _TemplateBuilder
@@ -75,9 +75,9 @@ class _Importer:
         for line, text in comments:
             for m in _MARKER_RE.finditer(text):
                 try:
-                    d = json.loads(m.group(1))
-                except ValueError:
-                    self.fail(f"unreadable {MARKER} marker {m.group(1)!r}", line)
+                    d = decode_marker(m.group(1))
+                except ValueError as exc:
+                    self.fail(str(exc), line)
                 if isinstance(d, dict):
                     d["_line"] = line
                     out.append(d)
@@ -525,10 +525,9 @@ class _Importer:
             marker: dict[str, Any] = {}
             for m in _MARKER_RE.finditer(comment):
                 try:
-                    d = json.loads(m.group(1))
-                except ValueError:
-                    self.fail(f"unreadable {MARKER} marker in a query comment",
-                              c.line if c else q.line, "queries")
+                    d = decode_marker(m.group(1))
+                except ValueError as exc:
+                    self.fail(f"{exc} (in a query comment)", c.line if c else q.line, "queries")
                 if isinstance(d, dict):
                     marker = d
             if "formula" in marker:

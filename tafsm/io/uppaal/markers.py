@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from typing import Any
 
 
@@ -94,15 +95,85 @@ def _comment_expected(comment: str) -> str | None:
 
 
 
-def _comment_meta(text: str) -> tuple[dict[str, Any], str]:
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_name(v: Any) -> bool:
+    return isinstance(v, str) and _NAME.fullmatch(v) is not None
+
+
+def _is_str(v: Any) -> bool:
+    return isinstance(v, str)
+
+
+#: What each key of a marker must hold (a check and its description); other keys are ignored.
+_MARKER_KEYS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "param": (_is_name, "a name"), "input": (_is_name, "a channel name"),
+    "env": (_is_name, "a template name"), "var": (_is_name, "a name"),
+    "lo": (_is_int, "an integer"), "hi": (_is_int, "an integer"),
+    "default": (lambda v: v is None or _is_int(v), "an integer or null"),
+    "priority": (lambda v: v is None or _is_int(v), "an integer or null"),
+    "unit": (_is_str, "a string"), "network": (_is_str, "a string"),
+    "time_unit": (_is_str, "a string"), "init": (_is_str, "a string"),
+    "id": (lambda v: v is None or _is_str(v), "a string"),
+    "formula": (_is_str, "a string"), "kind": (_is_str, "a string"),
+    "expected": (lambda v: v is None or v in ("holds", "fails"), "\"holds\", \"fails\" or null"),
+    "name": (lambda v: v is None or _is_str(v), "a string"),
+    "safe": (lambda v: isinstance(v, bool), "true or false"),
+}
+
+
+def marker_problem(d: dict[str, Any]) -> str | None:
+    """Why a decoded ``@tafsm`` marker is malformed (a key holding the wrong type), or None.
+
+    >>> marker_problem({"param": "u2", "lo": 8, "hi": 72})
+    >>> marker_problem({"param": "u2", "lo": "eight"})
+    "@tafsm marker: 'lo' must be an integer, not 'eight'"
+    """
+    for key, value in d.items():
+        rule = _MARKER_KEYS.get(key)
+        if rule is not None and not rule[0](value):
+            shown = repr(value)
+            if len(shown) > 40:
+                shown = shown[:37] + "..."
+            return f"{MARKER} marker: '{key}' must be {rule[1]}, not {shown}"
+    return None
+
+
+def decode_marker(text: str) -> dict[str, Any] | None:
+    """The JSON object of a marker, or None when it is not one; raises ValueError (with the
+    reason) when it is malformed: unreadable, nested too deeply, or a key of the wrong type."""
+    try:
+        d = json.loads(text)
+    except RecursionError:
+        raise ValueError(f"{MARKER} marker nested too deeply") from None
+    except ValueError:
+        raise ValueError(f"unreadable {MARKER} marker {text[:60]!r}") from None
+    if not isinstance(d, dict):
+        return None
+    problem = marker_problem(d)
+    if problem is not None:
+        raise ValueError(problem)
+    return d
+
+
+def _comment_meta(text: str, fail: Callable[[str], Any] | None = None) -> tuple[dict[str, Any], str]:
+    """The markers and the documentation of a comment label; a malformed marker is reported
+    through ``fail`` (when given) or left in the documentation."""
     meta: dict[str, Any] = {}
     doc_lines = []
     for ln in text.splitlines():
         m = _MARKER_RE.search(ln)
         if m:
             try:
-                d = json.loads(m.group(1))
-            except ValueError:
+                d = decode_marker(m.group(1))
+            except ValueError as exc:
+                if fail is not None:
+                    fail(str(exc))
                 d = None
             if isinstance(d, dict):
                 meta.update(d)

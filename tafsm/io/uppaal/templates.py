@@ -118,7 +118,8 @@ class _TemplateBuilder:
                     if lab.text.strip():
                         inv = self.invariant(lab.text, line, lw)
                 elif kind == "comments":
-                    meta, doc = _comment_meta(lab.text)
+                    meta, doc = _comment_meta(
+                        lab.text, lambda msg, line=line, lw=lw: self.fail(msg, line, lw))
                     safe = bool(meta.get("safe", False))
                 elif kind == "exponentialrate":
                     self.fail("exponential rates (statistical model checking) are not supported",
@@ -210,7 +211,10 @@ class _TemplateBuilder:
         for c in tn.children:
             if c.tag not in ("source", "target", "label", "nail"):
                 self.fail(f"unknown element <{c.tag}> in a transition", c.line, where)
-        meta, doc = _comment_meta(labels["comments"][0]) if "comments" in labels else ({}, "")
+        meta, doc = ({}, "")
+        if "comments" in labels:
+            ctext, cline = labels["comments"]
+            meta, doc = _comment_meta(ctext, lambda msg: self.fail(msg, cline, where))
         name = meta.get("name")
         prio = meta.get("priority")
         sel: list[tuple[str, range]] = []
