@@ -37,7 +37,6 @@ from verification import smt, zones
 from verification.certificates import recheck
 from verification.evidence import PROVED, UNKNOWN, VIOLATED
 from verification.smt.encode import Encoding
-from verification.smt.engine import fresh_context
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MODELS = os.path.join(HERE, os.pardir, "io", "models")
@@ -176,36 +175,35 @@ def _agree_on_states(net, n_states: int, seed: int) -> int:
     """The engine's encoding and the interpreter on ``n_states`` random discrete states."""
     rnd = random.Random(seed)
     checked = 0
-    with fresh_context():
-        enc = Encoding(net, net.default_params())
-        sysm = enc.system
-        cur = enc.cur
-        err = enc.error()
-        for _ in range(n_states):
-            locs, vals = _random_state(sysm, rnd)
-            try:
-                joints = sysm.transitions((locs, vals))
-                sysm.invariant((locs, vals))
-                # a failing update raises where its joint can be taken (clocks are 0 below)
-                zero = (Fraction(0),) * sysm.dim
-                raised = any(j.error is not None and satisfies(zero, j.guard) for j in joints)
-                joints = [j for j in joints if j.error is None]
-            except (SemanticsError, ValueError):
-                raised = True
-            sub = [(v, z3.IntVal(c)) for v, c in zip(cur.L + cur.V, locs + vals)]
-            sub += [(x, z3.RealVal(0)) for x in cur.X[1:]]
-            assert _num(z3.substitute(err, *sub)) is raised, (locs, vals)
-            if raised:
-                continue
-            want = {j.ids: j.target[1] for j in joints}
-            got = {}
-            for sc in enc.schemas:
-                if _num(enc.disc_enabled(sc, list(locs), list(vals))):
-                    nv, _resets, ok, _errs = enc.effects(sc, list(vals))
-                    assert _num(ok) is True, sc.describe()
-                    got[sc.ids] = tuple(_num(v) for v in nv)
-            assert got == want, (locs, vals)
-            checked += 1
+    enc = Encoding(net, net.default_params())  # z3's main context, as the numerals below
+    sysm = enc.system
+    cur = enc.cur
+    err = enc.error()
+    for _ in range(n_states):
+        locs, vals = _random_state(sysm, rnd)
+        try:
+            joints = sysm.transitions((locs, vals))
+            sysm.invariant((locs, vals))
+            # a failing update raises where its joint can be taken (clocks are 0 below)
+            zero = (Fraction(0),) * sysm.dim
+            raised = any(j.error is not None and satisfies(zero, j.guard) for j in joints)
+            joints = [j for j in joints if j.error is None]
+        except (SemanticsError, ValueError):
+            raised = True
+        sub = [(v, z3.IntVal(c)) for v, c in zip(cur.L + cur.V, locs + vals)]
+        sub += [(x, z3.RealVal(0)) for x in cur.X[1:]]
+        assert _num(z3.substitute(err, *sub)) is raised, (locs, vals)
+        if raised:
+            continue
+        want = {j.ids: j.target[1] for j in joints}
+        got = {}
+        for sc in enc.schemas:
+            if _num(enc.disc_enabled(sc, list(locs), list(vals))):
+                nv, _resets, ok, _errs = enc.effects(sc, list(vals))
+                assert _num(ok) is True, sc.describe()
+                got[sc.ids] = tuple(_num(v) for v in nv)
+        assert got == want, (locs, vals)
+        checked += 1
     return checked
 
 
@@ -386,7 +384,6 @@ def test_a_function_model_error_is_reported_not_raised():
     for name in NAMES:
         net = _load(name)
         try:
-            with fresh_context():
-                Encoding(net, {}).trans()
+            Encoding(net, {}, ctx=z3.Context()).trans()
         except TafsmError as exc:  # pragma: no cover - a regression
             pytest.fail(f"{name}: {exc}")

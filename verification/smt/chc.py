@@ -85,7 +85,9 @@ class CHCJob:
         """Solve (in the job's private context: its resource counter starts at zero, so
         ``budget.units`` are counted from here; the budget's origin is ignored)."""
         t0 = time.monotonic()
-        s = z3.SolverFor("HORN", ctx=self.ctx)
+        # z3.SolverFor builds the logic's name in the main context (thread-unsafe): build it here
+        horn = z3.Z3_mk_solver_for_logic(self.ctx.ref(), z3.to_symbol("HORN", self.ctx))
+        s = z3.Solver(horn, self.ctx)
         if budget is not None and not Budget(budget.units, budget.deadline).arm(s):
             self.result = ("unknown", None, 0.0, "budget exhausted before the start")
             return

@@ -118,8 +118,6 @@ class EncodingLimit(Exception):
 # --------------------------------------------------------------------------------------------
 # small helpers over "Python value or Z3 term" (the shared ones of the IR-to-Z3 translator)
 
-_t = as_term
-_b = as_bool_term
 _and = t_and
 _or = t_or
 _not = t_not
@@ -253,6 +251,10 @@ class Encoding:
         ``p.<name>`` ranging over its declared range.
     ranges : mapping, optional
         Narrower ranges ``{name: (lo, hi)}`` for symbolic parameters (parameter synthesis).
+    ctx : z3.Context, optional
+        The Z3 context every term of the encoding is built in (default: z3's main context).
+        :func:`verification.smt.engine.check` gives each call a fresh one, so an answer
+        depends on its inputs only, whatever else the process has checked.
 
     Examples
     --------
@@ -260,13 +262,17 @@ class Encoding:
     >>> enc = Encoding(get_model("vtxo"), {"u1": 60, "u4": 120})
     >>> sorted(enc.symbolic_params)
     ['u2']
+    >>> enc.d.ctx is z3.main_ctx()
+    True
     >>> [s.ids for s in enc.schemas][:2]
     [('Mission.k04',), ('Mission.k42',)]
     """
 
     def __init__(self, network: Network, params: Mapping[str, int] | None = None,
-                 ranges: Mapping[str, tuple[int, int]] | None = None):
+                 ranges: Mapping[str, tuple[int, int]] | None = None,
+                 ctx: z3.Context | None = None):
         self.network = network
+        self.ctx: z3.Context = z3.main_ctx() if ctx is None else ctx
         fixed = dict(params or {})
         validate_params(network, fixed, ranges)
         # structure only: System needs some valuation; the defaults are always valid
@@ -285,7 +291,7 @@ class Encoding:
             if p.name in self.fixed_params:
                 self.param_terms[p.name] = self.fixed_params[p.name]
             else:
-                v = z3.Int(f"p.{p.name}")
+                v = z3.Int(f"p.{p.name}", self.ctx)
                 self.param_vars[p.name] = v
                 self.param_terms[p.name] = v
         self.symbolic_params = list(self.param_vars)
@@ -309,18 +315,31 @@ class Encoding:
         self.schemas = self._enumerate_schemas()
         self.cur = self.state_vars("")
         self.nxt = self.state_vars("'")
-        self.tr = z3.Int("tr")
-        self.d = z3.Real("d")
-        self.d0 = z3.Real("d0")
+        self.tr = z3.Int("tr", self.ctx)
+        self.d = z3.Real("d", self.ctx)
+        self.d0 = z3.Real("d0", self.ctx)
         self._cache: dict[str, Any] = {}
         self._code_cache: dict[tuple, tuple[Any, ...]] = {}
+
+    # ---- terms in this encoding's context -------------------------------------------------
+    def _t(self, v: Val) -> z3.ArithRef:
+        """An integer term for an int or a term (ints become numerals of :attr:`ctx`)."""
+        return as_term(v, self.ctx)
+
+    def _b(self, c: Cond) -> z3.BoolRef:
+        """A Boolean term for a bool or a term (bools become constants of :attr:`ctx`)."""
+        return as_bool_term(c, self.ctx)
+
+    def _real(self, v: Val) -> z3.ArithRef:
+        """A real term for an int (a numeral of :attr:`ctx`) or an integer term."""
+        return z3.RealVal(v, self.ctx) if isinstance(v, int) else z3.ToReal(v)
 
     # ---- vocabulary -----------------------------------------------------------------------
     def state_vars(self, tag: str) -> StateVars:
         sysm = self.system
-        L = tuple(z3.Int(f"loc.{p.name}{tag}") for p in sysm.processes)
-        V = tuple(z3.Int(f"v.{n}{tag}") for n in sysm.var_names)
-        X = (z3.RealVal(0),) + tuple(z3.Real(f"x.{n}{tag}") for n in sysm.clock_names[1:])
+        L = tuple(z3.Int(f"loc.{p.name}{tag}", self.ctx) for p in sysm.processes)
+        V = tuple(z3.Int(f"v.{n}{tag}", self.ctx) for n in sysm.var_names)
+        X = (z3.RealVal(0, self.ctx),) + tuple(z3.Real(f"x.{n}{tag}", self.ctx) for n in sysm.clock_names[1:])
         return StateVars(tag, L, V, X)
 
     def param_constraints(self) -> list[z3.BoolRef]:
@@ -353,8 +372,8 @@ class Encoding:
         """Symbolic execution of C-like code on cells ``V`` in ``sc``'s scope, by the shared
         executor :class:`tafsm.functions.SymbolicEnv` (loops unrolled over their static bounds,
         others :data:`FN_MAX_UNROLL` times; branches merged with ``If``)."""
-        return SymbolicEnv(self.system, sc.pid, [_t(v) for v in V], params=self.param_vars,
-                           max_unroll=FN_MAX_UNROLL, z3=z3)
+        return SymbolicEnv(self.system, sc.pid, [self._t(v) for v in V], params=self.param_vars,
+                           max_unroll=FN_MAX_UNROLL, z3=z3, ctx=self.ctx)
 
     def _code_value(self, e: CInt | CBool, sc: _Scope, V: Sequence[Val]) -> tuple[Val | Cond, Cond]:
         """``(value, defined)`` of a pure C-like expression; ``defined`` is False where the
@@ -435,7 +454,7 @@ class Encoding:
         yi = sc.resolve(c.y.name)[1] if c.y is not None else 0
         b, bdef, _ = self.int_expr(c.bound, sc, V)
         lhs = X[xi] - X[yi] if yi else X[xi]
-        rb = z3.RealVal(b) if isinstance(b, int) else z3.ToReal(b)
+        rb = self._real(b)
         op = c.op
         if op == "<":
             f = lhs < rb
@@ -674,7 +693,7 @@ class Encoding:
         L0, V0 = sysm.initial()
         parts: list[Cond] = [s.L[i] == L0[i] for i in range(self.nproc)]
         parts += [s.V[k] == V0[k] for k in range(self.ncells)]
-        zero = [z3.RealVal(0)] * (self.nclocks + 1)
+        zero = [self._real(0)] * (self.nclocks + 1)
         inv0, _ = self.invariant(list(L0), list(V0), zero)
         md = self.may_delay(list(L0), list(V0))
         if self.nclocks:
@@ -683,7 +702,7 @@ class Encoding:
         inv1, _ = self.invariant(list(L0), list(V0), s.X)
         parts += [inv0, inv1]
         parts += self.param_constraints()
-        return _b(_and(*parts))
+        return self._b(_and(*parts))
 
     def trans(self, s: StateVars | None = None, t: StateVars | None = None,
               tr: z3.ArithRef | None = None, d: z3.ArithRef | None = None) -> z3.BoolRef:
@@ -694,7 +713,7 @@ class Encoding:
         d = self.d if d is None else d
         n = len(self.schemas)
         if n == 0:
-            return z3.BoolVal(False)
+            return z3.BoolVal(False, self.ctx)
         parts: list[Cond] = [tr >= 0, tr < n]
         loc_cases: list[list[tuple[Cond, Val]]] = [[] for _ in range(self.nproc)]
         val_cases: list[list[tuple[Cond, Val]]] = [[] for _ in range(self.ncells)]
@@ -717,17 +736,17 @@ class Encoding:
             val: Val = s.L[i]
             for sel, tgt in reversed(loc_cases[i]):
                 val = _ite(sel, tgt, val)
-            parts.append(t.L[i] == _t(val))
+            parts.append(t.L[i] == self._t(val))
         for k in range(self.ncells):
             val = s.V[k]
             for sel, v in reversed(val_cases[k]):
                 val = _ite(sel, v, val)
-            parts.append(t.V[k] == _t(val))
-        Xm: list[z3.ArithRef] = [z3.RealVal(0)]
+            parts.append(t.V[k] == self._t(val))
+        Xm: list[z3.ArithRef] = [self._real(0)]
         for c in range(1, self.nclocks + 1):
             xv: z3.ArithRef = s.X[c]
             for sel, v in reversed(clk_cases[c]):
-                rv = z3.RealVal(v) if isinstance(v, int) else z3.ToReal(v)
+                rv = self._real(v)
                 xv = z3.If(sel, rv, xv)
             Xm.append(xv)
             parts.append(t.X[c] == xv + d)
@@ -736,7 +755,7 @@ class Encoding:
         inv_m, _ = self.invariant(t.L, t.V, Xm)
         inv_t, _ = self.invariant(t.L, t.V, t.X)
         parts += [inv_m, inv_t]
-        return _b(_and(*parts))
+        return self._b(_and(*parts))
 
     def state_constraints(self, s: StateVars | None = None) -> z3.BoolRef:
         """Facts true of every state of the encoding that are inductive by construction:
@@ -749,7 +768,7 @@ class Encoding:
             parts.append(z3.And(s.V[k] >= lo, s.V[k] <= hi))
         for c in range(1, self.nclocks + 1):
             parts.append(s.X[c] >= 0)
-        return _b(_and(*parts))
+        return self._b(_and(*parts))
 
     # ---- errors ---------------------------------------------------------------------------
     def error_parts(self, s: StateVars | None = None) -> list[tuple[str, z3.BoolRef]]:
@@ -787,7 +806,7 @@ class Encoding:
             tl = self.target_locs(sc, s.L)
             Xm = list(s.X)
             for ci, v in resets.items():
-                Xm[ci] = z3.RealVal(v) if isinstance(v, int) else z3.ToReal(v)
+                Xm[ci] = self._real(v)
             _, tdef = self.invariant(tl, vals, Xm)
             if tdef is not True:
                 extra.append((f"{sc.describe()}: a target invariant bound is undefined",
@@ -805,17 +824,17 @@ class Encoding:
         for d, c in out:
             if c is False:
                 continue
-            chk = z3.Solver()
+            chk = z3.Solver(ctx=self.ctx)
             chk.set("rlimit", ERROR_PRUNE_RLIMIT)
-            chk.add(sc_, *self.param_constraints(), _b(c))
+            chk.add(sc_, *self.param_constraints(), self._b(c))
             if chk.check() == z3.unsat:
                 continue
-            kept.append((d, _b(c)))
+            kept.append((d, self._b(c)))
         return kept
 
     def error(self, s: StateVars | None = None) -> z3.BoolRef:
         """The state makes the semantics raise (see the module docstring)."""
-        return _b(_or(*(c for _, c in self.error_parts(s))))
+        return self._b(_or(*(c for _, c in self.error_parts(s))))
 
     # ---- deadlock -------------------------------------------------------------------------
     def deadlock(self, s: StateVars | None = None) -> z3.BoolRef:
@@ -831,7 +850,7 @@ class Encoding:
             if en is False:
                 continue
             vals, resets, _ok, _ = self.effects(sc, s.V)
-            lower: list[tuple[Cond, z3.ArithRef, bool]] = [(True, z3.RealVal(0), False)]
+            lower: list[tuple[Cond, z3.ArithRef, bool]] = [(True, self._real(0), False)]
             upper: list[tuple[Cond, z3.ArithRef, bool]] = list(src_up)
             indep: list[Cond] = []
             at0: list[Cond] = []
@@ -845,7 +864,7 @@ class Encoding:
             tup = self._inv_upper_bounds(tl, vals, s.X, resets)
             Xm = list(s.X)
             for ci, v in resets.items():
-                Xm[ci] = z3.RealVal(v) if isinstance(v, int) else z3.ToReal(v)
+                Xm[ci] = self._real(v)
             tinv0, _ = self.invariant(tl, vals, Xm)
             at0.append(tinv0)
             for f, ub, strict in tup:
@@ -860,7 +879,7 @@ class Encoding:
                     fm.append(_implies(_and(fa, fb), rel))
             enabled = _and(en, _or(_and(*at0), _and(md, *indep, *fm)))
             parts.append(_not(enabled))
-        return _b(_and(*parts))
+        return self._b(_and(*parts))
 
     def _split_atom(self, c: ClockConstraint, sc: _Scope, V: Sequence[Val], X: Sequence[z3.ArithRef],
                     resets: Mapping[int, Val], cond: Cond, lower: list, upper: list,
@@ -869,14 +888,14 @@ class Encoding:
         xi = sc.resolve(c.x.name)[1]
         yi = sc.resolve(c.y.name)[1] if c.y is not None else 0
         b, _, _ = self.int_expr(c.bound, sc, V)
-        rb = z3.RealVal(b) if isinstance(b, int) else z3.ToReal(b)
+        rb = self._real(b)
 
         def val(i: int) -> tuple[z3.ArithRef, bool]:  # (value at d=0, moves with d)
             if i == 0:
-                return z3.RealVal(0), False
+                return self._real(0), False
             if i in resets:
                 v = resets[i]
-                return (z3.RealVal(v) if isinstance(v, int) else z3.ToReal(v)), False
+                return (self._real(v)), False
             return X[i], True
 
         vx, mx = val(xi)
@@ -929,7 +948,7 @@ class Encoding:
         """
         s = s or self.cur
         v, d = self._pred(e, s)
-        return _b(v), _b(d)
+        return self._b(v), self._b(d)
 
     def _pred(self, e: Any, s: StateVars) -> tuple[Cond, Cond]:
         name = type(e).__name__

@@ -45,7 +45,7 @@ from verification.evidence import PROVED, VIOLATED, TraceStep
 
 from .bmc import Problem, Unrolling, _replayed, extract_trace
 from .encode import Encoding
-from .engine import UNITS_PER_SECOND, SMTUsageError, build_problem, check, fresh_context, parse
+from .engine import UNITS_PER_SECOND, SMTUsageError, build_problem, check, parse
 
 __all__ = ["BOX_RLIMIT", "SynthResult", "params_flow_into_data", "synth"]
 
@@ -396,9 +396,8 @@ def synth(
                                  check_time_limit=check_time_limit, check_rlimit=check_rlimit,
                                  depth=depth, max_boxes=max_boxes))
         return out
-    with fresh_context():
-        return _synth(network, query, names, fixed, time_limit, check_time_limit, check_rlimit,
-                      depth, max_boxes)
+    return _synth(network, query, names, fixed, time_limit, check_time_limit, check_rlimit,
+                  depth, max_boxes)
 
 
 def _synth(network: Network, query: Any, names: list[str], fixed: Mapping[str, int] | None,
@@ -506,7 +505,7 @@ def _generalise(network: Network, ast: Any, text: str, fixed: Mapping[str, int],
                 names: list[str], b: Box, r: Any, vals: Mapping[str, int], depth: int
                 ) -> tuple[Box, dict[tuple[int, ...], tuple[list[TraceStep], dict[str, int]]]] | None:
     ranges = {n: b[i] for i, n in enumerate(names)}
-    enc = Encoding(network, fixed, ranges)
+    enc = Encoding(network, fixed, ranges, ctx=z3.Context())  # private: see engine.check
     problem = build_problem(enc, ast, text)
     by_ids = {s.ids: s.index for s in enc.schemas}
     seq = [by_ids[tuple(s.edges)] for s in r.trace if s.edges]
