@@ -12,7 +12,10 @@ from dataclasses import dataclass
 __all__ = [
     "SourceRef",
     "TafsmError",
+    "InternalError",
+    "BudgetExceeded",
     "ModelError",
+    "UsageError",
     "ValidationError",
     "SemanticsError",
     "RangeError",
@@ -41,6 +44,27 @@ class SourceRef:
 
 class TafsmError(Exception):
     """Base class of every error tafsm raises on purpose."""
+
+
+class InternalError(TafsmError):
+    """A bug in tafsm, never a verdict: an engine's own consistency check failed (a trace that
+    does not replay, a path that cannot be concretised, two engines that contradict each other).
+
+    The command line exits 3 ("internal error, please report it") on it, and a check never
+    reports it as UNKNOWN.
+
+    Examples
+    --------
+    >>> class Broken(InternalError):
+    ...     pass
+    >>> isinstance(Broken("x"), TafsmError)
+    True
+    """
+
+
+class BudgetExceeded(TafsmError):
+    """An analysis needed more of a resource (states, steps) than its budget allows: not a
+    verdict on the model, and not a bug."""
 
 
 class ModelError(TafsmError):
@@ -73,6 +97,11 @@ class ValidationError(ModelError):
         self.message = head
         self.element = None
         self.origin = None
+
+
+class UsageError(ModelError):
+    """A call of an API or command with a bad argument (an unknown engine or form, a value of
+    the wrong kind); ``element`` names the call or command."""
 
 
 class SemanticsError(TafsmError):

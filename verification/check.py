@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from tafsm.errors import ModelError, TafsmError
+from tafsm.errors import InternalError, ModelError, TafsmError
 from tafsm.ir import Network, Query
 
 from .evidence import BOUNDED, PROVED, UNKNOWN, VIOLATED, Report, Result
@@ -26,7 +26,7 @@ __all__ = ["ENGINES", "EngineDisagreement", "check", "check_queries", "report"]
 ENGINES = ("zones", "smt", "both")
 
 
-class EngineDisagreement(TafsmError):
+class EngineDisagreement(InternalError):
     """The zone checker and the SMT engine contradict each other: a bug, never a verdict."""
 
 
@@ -98,7 +98,7 @@ def check_queries(
     for q in network.queries if queries is None else queries:
         try:
             r = check(network, q, params, engine, **options)
-        except EngineDisagreement:
+        except InternalError:  # a bug (engine disagreement, replay failure), never UNKNOWN
             raise
         except TafsmError as exc:
             r = Result(q.formula, UNKNOWN, engine, reason=f"{type(exc).__name__}: {exc}")

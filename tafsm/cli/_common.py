@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from types import TracebackType
 from typing import Any
 
-from ..errors import TafsmError
+from ..errors import InternalError, TafsmError
 from ..ir import Network
 
 __all__ = ["EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED",
@@ -36,9 +36,25 @@ EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
 EXIT_PIPE = 141
 
-#: Project errors that are bugs, never answers nor usage errors: ``tafsm`` exits 3 with "internal
-#: error, please report it", and a check never reports them as UNKNOWN.
-INTERNAL_ERRORS = frozenset({"ConcretisationError", "EngineDisagreement", "TraceReplayBug"})
+class _InternalErrorNames:
+    """The names of the subclasses of :class:`tafsm.errors.InternalError`, for the callers
+    that test ``type(exc).__name__ in INTERNAL_ERRORS`` (``isinstance(exc, InternalError)``
+    is the direct test); looked up when asked, so engines imported later are included."""
+
+    def __contains__(self, name: object) -> bool:
+        todo: list[type] = [InternalError]
+        while todo:
+            cls = todo.pop()
+            if cls.__name__ == name:
+                return True
+            todo.extend(cls.__subclasses__())
+        return False
+
+
+#: Project errors that are bugs, never answers nor usage errors (every
+#: :class:`~tafsm.errors.InternalError`): ``tafsm`` exits 3 with "internal error, please
+#: report it", and a check never reports them as UNKNOWN.
+INTERNAL_ERRORS = _InternalErrorNames()
 
 
 class UsageError(TafsmError):

@@ -14,7 +14,7 @@ from collections import deque
 from collections.abc import Callable, Hashable, Iterable
 from typing import Any, Generic, Protocol, TypeVar
 
-from tafsm.errors import TafsmError
+from tafsm.errors import BudgetExceeded
 
 __all__ = ["ExactStore", "StateLimitExceeded", "Store", "reach"]
 
@@ -26,7 +26,7 @@ S_co = TypeVar("S_co", covariant=True)
 L_co = TypeVar("L_co", covariant=True)
 
 
-class StateLimitExceeded(TafsmError):
+class StateLimitExceeded(BudgetExceeded):
     """A search stored more states than its budget allows (``limit``)."""
 
     def __init__(self, limit: int, what: str = "states"):

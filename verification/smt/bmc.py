@@ -25,7 +25,7 @@ from typing import Any
 
 import z3
 
-from tafsm.errors import TafsmError
+from tafsm.errors import InternalError
 from tafsm.runtime import replay
 from verification.evidence import TraceStep
 
@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 
-class TraceReplayBug(TafsmError):
+class TraceReplayBug(InternalError):
     """Internal error: a trace read from a Z3 model is not a run of the model (it does not
     replay on the supervisor, or a value is not a rational): an encoding bug, never output."""
 

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from typing import Any
 
 import z3
 
-from tafsm.errors import ModelError, TafsmError
+from tafsm.errors import InternalError, ModelError, TafsmError, UsageError
 from tafsm.ir import Network, Query
 from verification.evidence import BOUNDED, PROVED, UNKNOWN, VIOLATED, Result
 
@@ -31,7 +30,6 @@ __all__ = [
     "build_problem",
     "check",
     "check_all",
-    "fresh_context",
     "make_certificate",
     "parse",
     "to_smtlib",
@@ -54,42 +52,13 @@ CERT_FORMAT = "tafsm-smt-certificate/1"
 AUTO_SHARES = {"shallow": 0.25, "kind": 0.3, "untimed": 0.15}
 
 
-class SMTUsageError(ModelError):
+class SMTUsageError(UsageError):
     """A call of the SMT engine with a bad argument (unknown engine or SMT-LIB form, a value
     that is not a query)."""
 
 
 class Unsupported(TafsmError):
     """The query is outside what the SMT engine decides (reported as UNKNOWN)."""
-
-
-_CONTEXT_LOCK = threading.RLock()  # synth nests checks
-
-
-@contextmanager
-def fresh_context() -> Iterator[None]:
-    """Run with a brand-new default Z3 context, restored afterwards.
-
-    Z3's answers (models, Spacer's invariants) and its resource counter depend on the history
-    of the context they are computed in; a fresh context per call makes every answer a
-    function of its inputs only (principle 4: deterministic and reproducible), whatever was
-    checked before in the process.  Results hold only Python data, so nothing refers to the
-    temporary context afterwards.  Calls from several threads are serialised by a lock; other
-    threads that use Z3's default context meanwhile would see the temporary one.
-
-    This swaps z3's module-level default context because :class:`verification.smt.encode.
-    Encoding` builds its terms in the default context (it takes no ``ctx``); the solvers of
-    this package take the context of the problem's terms, and :class:`~verification.smt.chc.
-    CHCJob` runs in a private :class:`z3.Context`.  Once the encoding accepts ``ctx=``, this
-    becomes ``Encoding(..., ctx=z3.Context())`` and the swap goes.
-    """
-    with _CONTEXT_LOCK:
-        old = z3.z3._main_ctx
-        z3.z3._main_ctx = None
-        try:
-            yield
-        finally:
-            z3.z3._main_ctx = old
 
 
 def parse(network: Network, query: Any) -> tuple[str, Any, Query | None]:
@@ -239,9 +208,8 @@ def check(
     if engine not in ENGINES:
         raise SMTUsageError(f"unknown smt engine {engine!r} (choose from {', '.join(ENGINES)})",
                             "smt check")
-    with fresh_context():
-        return _check(network, query, params, depth, engine, time_limit, rlimit, fastest,
-                      incremental, param_ranges, max_k)
+    return _check(network, query, params, depth, engine, time_limit, rlimit, fastest,
+                  incremental, param_ranges, max_k)
 
 
 def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth: int,
@@ -261,7 +229,10 @@ def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth
                                "params": dict(sorted(fixed.items()))}
     stats: dict[str, Any] = {}
     try:
-        enc = Encoding(network, fixed, param_ranges)
+        # a private context: Z3's answers (models, Spacer's invariants) and its resource
+        # counter depend on the history of the context, so a fresh one per call makes every
+        # answer a function of its inputs only (principle 4), in any thread
+        enc = Encoding(network, fixed, param_ranges, ctx=z3.Context())
         options["symbolic_params"] = {n: list(enc.param_ranges[n]) for n in enc.symbolic_params}
         problem = build_problem(enc, ast, text)
     except Unsupported as exc:
@@ -269,6 +240,8 @@ def _check(network: Network, query: Any, params: Mapping[str, int] | None, depth
     except EncodingLimit as exc:
         return _result(text, entry, network, UNKNOWN, options=options,
                        reason=f"encoding too large: {exc}")
+    except InternalError:  # a bug, never UNKNOWN
+        raise
     except (ModelError, TafsmError) as exc:
         return _result(text, entry, network, UNKNOWN, options=options,
                        reason=f"cannot encode: {exc}")
@@ -538,14 +511,13 @@ def to_smtlib(network: Network, query: Any, params: Mapping[str, int] | None = N
     ``form="bmc"``: the unrolling to ``depth``, ``sat`` iff a bad state (target or raising
     state) is reachable in at most ``depth`` steps.  ``form="chc"``: the Horn clauses.
     """
-    with fresh_context():
-        return _to_smtlib(network, query, params, depth, form)
+    return _to_smtlib(network, query, params, depth, form)
 
 
 def _to_smtlib(network: Network, query: Any, params: Mapping[str, int] | None, depth: int,
                form: str) -> str:
     text, ast, _ = parse(network, query)
-    enc = Encoding(network, params)
+    enc = Encoding(network, params, ctx=z3.Context())
     problem = build_problem(enc, ast, text)
     head = [f"tafsm SMT encoding of model {network.name} (sha256 {network.sha256()})",
             f"query: {text}   fixed params: {dict(sorted(enc.fixed_params.items()))}",

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
-from tafsm.errors import TafsmError
+from tafsm.errors import InternalError
 from tafsm.ir import Network
 from tafsm.semantics import Constraint, DState, System
 
@@ -44,7 +44,7 @@ __all__ = ["ConcretisationError", "concretise", "earliest_times", "make_trace"]
 SMALL_GRIDS = (1, 2, 3, 4)
 
 
-class ConcretisationError(TafsmError):
+class ConcretisationError(InternalError):
     """Internal error: a symbolic path could not be concretised or its trace did not replay."""
 
 
