@@ -421,13 +421,18 @@ def _stmt(s: FStmt, ctx: _Ctx, fn: FunctionDef) -> StmtFn:
     if isinstance(s, SRange):
         body = _stmt(s.body, ctx, fn)
         slot, lo, hi = s.slot, s.lo, s.hi
+        last = min(hi, lo + LOOP_CAP - 1)  # the same cap as a while loop without a bound
+        where = f"{fn.where}: the loop at line {s.line}"
 
         def range_loop(vals: Any, frame: list[Any]) -> _Ret | None:
-            for v in range(lo, hi + 1):
+            for v in range(lo, last + 1):
                 frame[slot] = v
                 r = body(vals, frame)
                 if r is not None:
                     return r
+            if hi > last:
+                raise SemanticsError(f"{where} ran more than {LOOP_CAP} iterations (tafsm's "
+                                     f"loop cap; its range has {hi - lo + 1} values)")
             return None
         return range_loop
     raise ModelError(f"cannot compile statement {s!r}")

@@ -13,6 +13,7 @@ from ..expressions.carith import z3_c_div, z3_c_mod
 from ..expressions.intervals import TOP
 from ..expressions.z3terms import Leaf, Translator
 from .ast import (
+    LOOP_CAP,
     CMP_OPS as _CMP,
     COMPOUND as _COMPOUND,
     LOGIC_OPS as _LOGIC,
@@ -617,9 +618,13 @@ class SymbolicEnv:
             self.active = z3.simplify(z3.Or(at, self.active))
             return
         if isinstance(s, SRange):
-            for v in range(s.lo, s.hi + 1):
+            last = min(s.hi, s.lo + LOOP_CAP - 1)  # the interpreter's cap
+            for v in range(s.lo, last + 1):
                 frame[s.slot] = z3.IntVal(v)
                 self._stmt(s.body, resolve, frame)
+            if s.hi > last:  # the interpreter raises on the paths still in the loop
+                self.ok = z3.simplify(z3.And(self.ok, z3.Not(self.active)))
+                self.active = z3.BoolVal(False)
             return
         if isinstance(s, (SWhile, SDo, SFor)):
             static = s.bound is not None

@@ -55,6 +55,8 @@ __all__ = ["parse_query", "parse_formula", "const_value", "load_query_file"]
 
 #: The most values a ``forall``/``exists``/``sum`` quantifier is expanded over.
 MAX_QUANTIFIER_RANGE = 100_000
+#: The widest constant folded (bits): ``1 << 100000000000`` is refused, not computed.
+MAX_CONST_BITS = 1024
 
 
 def _not_too_deep(fn: Callable[[str, Network], Any]) -> Callable[[str, Network], Any]:
@@ -143,8 +145,12 @@ def _fold(op: str, a: IntExpr, b: IntExpr) -> IntExpr:
             return IntConst(x - y)
         if op == "*":
             return IntConst(x * y)
+        if op == "*" and x.bit_length() + y.bit_length() > MAX_CONST_BITS + 1:
+            raise OverflowError
         if y == 0:
             raise ZeroDivisionError
+        if op == "<<" and x != 0 and y > 0 and x.bit_length() + y > MAX_CONST_BITS:
+            raise OverflowError
         return IntConst(c_arith(op, x, y))
     if op in ("/", "%") and isinstance(b, IntConst) and b.value == 0:
         raise ZeroDivisionError
@@ -300,6 +306,8 @@ class _Parser:
                 r = _fold(e.op, IntConst(a), IntConst(b))
             except ZeroDivisionError:
                 raise self.err("division by zero", tok) from None
+            except OverflowError:
+                raise self.err(f"a constant wider than {MAX_CONST_BITS} bits", tok) from None
             assert isinstance(r, IntConst)
             return r.value
         if isinstance(e, Neg):
@@ -457,6 +465,8 @@ class _Parser:
             return _fold(op, ia, ib)
         except ZeroDivisionError:
             raise self.err("division by zero", tb) from None
+        except OverflowError:
+            raise self.err(f"a constant wider than {MAX_CONST_BITS} bits", ot) from None
 
     def unary(self) -> Any:
         if self.at("-"):

@@ -228,8 +228,6 @@ def test_forall_over_a_huge_range_is_refused_up_front():
     assert "REFUSED" in p.stdout, p.stderr[-300:]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: const int K = 1 << 100000000000 exhausts "
-                   "memory (MemoryError) instead of a clear error")
 def test_a_huge_constant_is_refused_up_front(tmp_path):
     f = tmp_path / "k.xml"
     f.write_text(model_xml(decl="const int K = 1 &lt;&lt; 100000000000;"))
@@ -240,8 +238,6 @@ def test_a_huge_constant_is_refused_up_front(tmp_path):
     assert "REFUSED" in p.stdout, p.stderr[-300:]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: int a[100000000] is accepted; building the "
-                   "system then exhausts memory")
 def test_a_huge_array_is_refused_up_front(tmp_path):
     f = tmp_path / "a.xml"
     f.write_text(model_xml(decl="int a[100000000];"))
@@ -253,8 +249,6 @@ def test_a_huge_array_is_refused_up_front(tmp_path):
     assert "REFUSED" in p.stdout, p.stderr[-300:]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 15: a range loop for (i : int[0,10^9]) in a "
-                   "C-like function has no iteration cap and ignores --time-limit")
 def test_a_range_loop_in_a_function_respects_the_budget(tmp_path):
     f = tmp_path / "loop.xml"
     f.write_text(model_xml(fn="int f() { int s = 0; for (i : int[0,1000000000]) "

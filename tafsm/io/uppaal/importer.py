@@ -45,6 +45,21 @@ from .templates import _TemplateBuilder
 from .xml import XNode
 
 
+#: The widest constant accepted (bits); constant folding refuses to build anything larger.
+MAX_CONST_BITS = 1024
+#: The most elements an array may have (each one is part of every state).
+MAX_ARRAY_SIZE = 100_000
+
+
+def _too_large(op: str, a: int, b: int) -> bool:
+    """Would ``a op b`` exceed :data:`MAX_CONST_BITS` bits (checked before computing it)?"""
+    if op == "<<":
+        return a != 0 and b > 0 and abs(a).bit_length() + b > MAX_CONST_BITS
+    if op == "*":
+        return abs(a).bit_length() + abs(b).bit_length() > MAX_CONST_BITS + 1
+    return False
+
+
 class _Importer:
     def __init__(self, root: XNode, filename: str):
         self.root = root
@@ -129,6 +144,9 @@ class _Importer:
                 return int((not a) or bool(b))
             if e.op in ("<", "<=", "==", "!=", ">=", ">"):
                 return int(c_compare(e.op, a, b))
+            if _too_large(e.op, a, b):
+                self.fail(f"constant '{C.print_expr(e)}' exceeds {MAX_CONST_BITS} bits (a "
+                          "model's constants must be machine-sized integers)", line)
             try:
                 return c_arith(e.op, a, b)
             except (SemanticsError, ValueError) as exc:  # division by zero, negative shift
@@ -179,13 +197,18 @@ class _Importer:
             if ti.lo != 0:
                 self.fail(f"array indexed by '{C.print_type(d)}', a range not starting at 0 "
                           "(not supported)", line)
-            return ti.hi - ti.lo + 1
-        try:
-            n = self.const_eval(d, scope)
-        except _NotConst as nc:
-            self.fail(f"array size depends on template parameter '{nc.name}' (not supported)", line)
+            n = ti.hi - ti.lo + 1
+        else:
+            try:
+                n = self.const_eval(d, scope)
+            except _NotConst as nc:
+                self.fail(f"array size depends on template parameter '{nc.name}' (not "
+                          "supported)", line)
         if n <= 0:
             self.fail(f"array size {n} must be positive", line)
+        if n > MAX_ARRAY_SIZE:
+            self.fail(f"array size {n} exceeds {MAX_ARRAY_SIZE} elements (every element is "
+                      "part of every state: far too large to explore)", line)
         return n
 
     # ---- declarations -------------------------------------------------------------------
