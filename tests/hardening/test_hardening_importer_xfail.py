@@ -1,9 +1,8 @@
 """Issue 15, the parts in the UPPAAL importer, the C-like functions and the query parser.
 
-Those files were being refactored by another engineer while this hardening was done, so these
-regression tests are ready but marked ``xfail(strict=True)``: each documents a case that still
-ends in a traceback, a hang or a silent acceptance.  When a fix lands the test XPASSes, which
-fails the suite on purpose: remove its marker then.
+These began as ``xfail(strict=True)`` regression tests written while the files were being
+refactored; each case that ended in a traceback, a hang or a silent acceptance is fixed now,
+and the markers are gone.  The module keeps its name so the history stays easy to follow.
 
 The contract every case checks: a clear project error (:class:`tafsm.errors.ModelError` naming
 the file / line / element), quickly -- never another exception, never a hang.
@@ -260,3 +259,55 @@ def test_a_range_loop_in_a_function_respects_the_budget(tmp_path):
     except subprocess.TimeoutExpired:
         pytest.fail("still running after 6 s with --time-limit 1")
     assert p.returncode in (1, 2) and "Traceback" not in p.stderr
+
+
+# ---- limits refuse what is too large, and accept what is just inside ---------------------
+
+
+def _chain(n: int) -> str:
+    """``n`` functions, each calling the previous one."""
+    return "int f0() { return 0; } " + " ".join(
+        f"int f{i}() {{ return f{i - 1}() + 1; }}" for i in range(1, n))
+
+
+def _n_after_the_edge(system):
+    """The value of ``n`` after the helper model's one edge (its update runs the function)."""
+    (joint,) = system.transitions(system.initial())
+    assert joint.error is None, joint.error
+    _, vals = joint.target
+    return dict(zip(system.var_names, vals))["n"]
+
+
+def test_a_long_call_chain_is_refused_with_the_function_named(tmp_path):
+    from tafsm.io.uppaal.fbuilder import MAX_CALL_DEPTH
+
+    n = MAX_CALL_DEPTH + 1
+    refused(tmp_path, model_xml(fn=_chain(n), update=f"n = f{n - 1}() % 10"), f"f{n - 1}",
+            "nested calls")
+
+
+def test_a_call_chain_at_the_limit_evaluates(tmp_path):
+    from tafsm.io.uppaal.fbuilder import MAX_CALL_DEPTH
+    from tafsm.semantics import System
+
+    n = MAX_CALL_DEPTH
+    net = load(tmp_path, model_xml(fn=_chain(n), update=f"n = f{n - 1}() % 10"))
+    assert _n_after_the_edge(System(net)) == (n - 1) % 10
+
+
+def test_a_range_loop_that_returns_within_the_cap_runs(tmp_path):
+    from tafsm.semantics import System
+
+    net = load(tmp_path, model_xml(fn="int f() { for (i : int[0,1000000000]) { if (i == 7) "
+                                       "return i; } return 0; }", update="n = f()"))
+    assert _n_after_the_edge(System(net)) == 7
+
+
+def test_limits_accept_what_is_just_inside(tmp_path):
+    from tafsm.io.uppaal.importer import MAX_ARRAY_SIZE
+
+    net = load(tmp_path, model_xml(decl="const int K = 1 &lt;&lt; 62; int[0,1] a[4]; "
+                                        f"const int M = {'9' * 100};"))
+    assert {c.name: c.value for c in net.consts}["K"] == 1 << 62
+    refused(tmp_path, model_xml(decl=f"int a[{MAX_ARRAY_SIZE + 1}];"), str(MAX_ARRAY_SIZE))
+    refused(tmp_path, model_xml(decl="const int M = " + "9" * 101 + ";"), "101 digits")

@@ -319,6 +319,8 @@ class _Conv:
             fn: FunctionDef = s.decl
             if len(e.args) != len(fn.params):
                 self.fail(f"{name}() takes {len(fn.params)} argument(s), {len(e.args)} given", e)
+            if fb is not None:
+                fb.callee_depth = max(fb.callee_depth, self.imp.call_depth.get(id(fn), 1))
             args = []
             for p, a in zip(fn.params, e.args):
                 if p.type.size is not None:

@@ -39,6 +39,11 @@ if TYPE_CHECKING:
     from .importer import _Importer
 
 
+#: The longest chain of nested function calls accepted (f calls g calls h ...): evaluation
+#: compiles a call chain recursively.
+MAX_CALL_DEPTH = 64
+
+
 class _FunctionBuilder:
     def __init__(self, imp: _Importer, scope: Scope, d: C.FuncDecl):
         self.imp = imp
@@ -47,6 +52,7 @@ class _FunctionBuilder:
         self.frames: list[dict[str, tuple[FExpr, bool]]] = [{}]
         self.nslots = 0
         self.conv = _Conv(imp, scope, {})
+        self.callee_depth = 0  # the longest call chain below this function (set by _Conv)
 
     def fail(self, msg: str, line: int | None) -> Any:
         self.imp.fail(f"function {self.d.name}: {msg}", line)
@@ -98,8 +104,14 @@ class _FunctionBuilder:
             params.append(FParam(p.name, slot, t, p.ref))
         body = self.block(d.body, new_scope=False)
         self._check_returns(body, ret)
-        return FunctionDef(d.name, self.scope.template, ret, params, body, self.nslots, d.line,
+        depth = 1 + self.callee_depth
+        if depth > MAX_CALL_DEPTH:
+            self.fail(f"function {d.name} ends a chain of {depth} nested calls (at most "
+                      f"{MAX_CALL_DEPTH} are supported)", d.line)
+        fdef = FunctionDef(d.name, self.scope.template, ret, params, body, self.nslots, d.line,
                            self.imp.file)
+        self.imp.call_depth[id(fdef)] = depth
+        return fdef
 
     def _check_returns(self, s: Any, ret: FType) -> None:
         if isinstance(s, SReturn):

@@ -72,6 +72,7 @@ class _Importer:
         self.params: list[ParamDecl] = []
         self.channels: list[ChannelDecl] = []
         self.functions: list[FunctionDef] = []
+        self.call_depth: dict[int, int] = {}  # id(FunctionDef) -> its longest call chain
         self.where = "global declarations"
 
     # ---- errors -------------------------------------------------------------------------
