@@ -10,11 +10,14 @@ Every token carries its line and its 1-based column, so parse errors can point a
 from __future__ import annotations
 
 import re
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from .errors import ModelError, SourceRef
 
-__all__ = ["CSyntaxError", "Token", "tokenize", "MAX_LITERAL_DIGITS"]
+__all__ = ["CSyntaxError", "Token", "tokenize", "MAX_LITERAL_DIGITS", "recursion_room"]
 
 #: The longest integer literal accepted (the language's integers are bounded; a longer literal
 #: is a mistake or an attack on the quadratic int/str conversion).
@@ -118,3 +121,24 @@ def tokenize(text: str, line0: int = 1, comments: list[tuple[int, str]] | None =
         pos = m.end()
     out.append(Token("eof", "", line, pos - start + 1))
     return out
+
+
+@contextmanager
+def recursion_room(frames: int) -> Iterator[None]:
+    """Run the body with Python's recursion limit raised to at least ``frames`` (restored
+    afterwards).  The recursive-descent parsers spend about 20 frames per nesting level, so
+    the default limit (1000) would stop them near 50 parentheses; their callers bound the
+    depth of what they accept instead.
+
+    >>> with recursion_room(5000):
+    ...     sys.getrecursionlimit() >= 5000
+    True
+    """
+    old = sys.getrecursionlimit()
+    if old < frames:
+        sys.setrecursionlimit(frames)
+    try:
+        yield
+    finally:
+        if old < frames:
+            sys.setrecursionlimit(old)

@@ -46,7 +46,7 @@ __all__ = [
 
 
 from ..expressions.ctext import call_text, operator_text
-from ..lexer import CSyntaxError, Token, tokenize  # the one lexer of the language
+from ..lexer import CSyntaxError, Token, recursion_room, tokenize  # the one lexer of the language
 
 
 # --------------------------------------------------------------------------------------------
@@ -804,7 +804,8 @@ def _bounded(fn: Any) -> Any:
         msg = (f"nesting too deep (parentheses, operators or blocks nested more than "
                f"{MAX_NESTING} levels)")
         try:
-            out = fn(text, line0, *args, **kwargs)
+            with recursion_room(30 * MAX_NESTING + 2000):
+                out = fn(text, line0, *args, **kwargs)
         except RecursionError:
             raise CSyntaxError(msg, line0, "nesting") from None
         if _depth(out) > MAX_NESTING:

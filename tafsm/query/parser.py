@@ -36,7 +36,7 @@ from ..expr import (
 )
 from ..expressions.carith import c_arith, c_compare
 from ..ir import Network, Query, Template
-from ..lexer import CSyntaxError, tokenize
+from ..lexer import CSyntaxError, recursion_room, tokenize
 from .ast import (
     Deadlock,
     Eventually,
@@ -57,6 +57,8 @@ __all__ = ["parse_query", "parse_formula", "const_value", "load_query_file"]
 MAX_QUANTIFIER_RANGE = 100_000
 #: The widest constant folded (bits): ``1 << 100000000000`` is refused, not computed.
 MAX_CONST_BITS = 1024
+#: The recursion limit while parsing a query (some 200 levels of parentheses).
+_PARSE_FRAMES = 6000
 
 
 def _not_too_deep(fn: Callable[[str, Network], Any]) -> Callable[[str, Network], Any]:
@@ -66,7 +68,8 @@ def _not_too_deep(fn: Callable[[str, Network], Any]) -> Callable[[str, Network],
     @functools.wraps(fn)
     def run(text: str, network: Network) -> Any:
         try:
-            return fn(text, network)
+            with recursion_room(_PARSE_FRAMES):
+                return fn(text, network)
         except RecursionError:
             raise QuerySyntaxError("nesting too deep (parentheses or operators nested too "
                                    "many levels)", text, 1) from None

@@ -311,3 +311,15 @@ def test_limits_accept_what_is_just_inside(tmp_path):
     assert {c.name: c.value for c in net.consts}["K"] == 1 << 62
     refused(tmp_path, model_xml(decl=f"int a[{MAX_ARRAY_SIZE + 1}];"), str(MAX_ARRAY_SIZE))
     refused(tmp_path, model_xml(decl="const int M = " + "9" * 101 + ";"), "101 digits")
+
+
+def test_moderate_nesting_is_still_read(tmp_path):
+    """The depth bound refuses attacks, not real models: 150 parentheses (about 3,000 parser
+    frames, beyond Python's default recursion limit) and a 150-term sum are read."""
+    from verification.queries import parse_query
+
+    n = 150
+    net = load(tmp_path, model_xml(guard="(" * n + "x &gt;= 1" + ")" * n,
+                                   update="n = (" + "+".join(["n"] * n) + ") % 10"))
+    assert net.templates[0].edges[0].label().startswith("A -> B {x >= 1;")
+    assert str(parse_query("E<> " + "(" * n + "P.B" + ")" * n, net)) == "E<> P.B"

@@ -4,6 +4,7 @@ updates) of one UPPAAL template."""
 from __future__ import annotations
 
 import re
+from functools import partial
 from itertools import product
 from typing import TYPE_CHECKING, Any
 
@@ -118,8 +119,7 @@ class _TemplateBuilder:
                     if lab.text.strip():
                         inv = self.invariant(lab.text, line, lw)
                 elif kind == "comments":
-                    meta, doc = _comment_meta(
-                        lab.text, lambda msg, line=line, lw=lw: self.fail(msg, line, lw))
+                    meta, doc = _comment_meta(lab.text, partial(self.fail, line=line, where=lw))
                     safe = bool(meta.get("safe", False))
                 elif kind == "exponentialrate":
                     self.fail("exponential rates (statistical model checking) are not supported",
