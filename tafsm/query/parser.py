@@ -760,6 +760,35 @@ def parse_formula(text: str, network: Network) -> BoolExpr:
 _ANNOT = re.compile(r"//\s*@id\s+(?P<id>\S+)(?P<rest>.*)$")
 
 
+#: The largest query file read (bytes).
+MAX_QUERY_FILE = 10 * 2 ** 20
+
+
+def _query_file_text(path: str) -> str:
+    """The text of a ``.q`` file: UTF-8 (a BOM is allowed; UTF-16 with a BOM is decoded too).
+    Unreadable, binary and oversized files raise :class:`ModelError` naming the file."""
+    where = f"query file {path}"
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_QUERY_FILE + 1)
+    except OSError as exc:
+        raise ModelError(f"cannot read it: {exc.strerror or exc}", where) from None
+    if len(data) > MAX_QUERY_FILE:
+        raise ModelError(f"larger than {MAX_QUERY_FILE} bytes", where)
+    try:
+        if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+            text = data.decode("utf-16")
+        else:
+            text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"not UTF-8 text (byte {data[exc.start]:#04x} at offset {exc.start})",
+                         where) from None
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        raise ModelError(f"line {line}: a NUL character (a binary file?)", where)
+    return text
+
+
 def load_query_file(path: str) -> list[Query]:
     """Read a ``.q`` file: one query per line, ``//`` comments.
 
@@ -769,35 +798,34 @@ def load_query_file(path: str) -> list[Query]:
     """
     out: list[Query] = []
     pending: dict[str, Any] | None = None
-    with open(path, encoding="utf-8") as fh:
-        for lineno, raw in enumerate(fh, start=1):
-            line = raw.strip()
-            if not line:
-                continue
-            m = _ANNOT.match(line)
-            if m is not None:
-                pending = {"id": m.group("id"), "expected": None, "kind": "", "description": ""}
-                desc = []
-                for word in m.group("rest").split():
-                    if word.startswith("expected="):
-                        val = word.split("=", 1)[1]
-                        if val not in ("holds", "fails", "none"):
-                            raise ModelError(f"line {lineno}: expected= must be holds or fails",
-                                             f"query file {path}")
-                        pending["expected"] = None if val == "none" else val
-                    elif word.startswith("kind="):
-                        pending["kind"] = word.split("=", 1)[1]
-                    else:
-                        desc.append(word)
-                pending["description"] = " ".join(desc)
-                continue
-            if line.startswith("//"):
-                continue
-            if "//" in line:
-                line = line.split("//", 1)[0].strip()
-            if pending is None:
-                pending = {"id": f"Q{lineno}", "expected": None, "kind": "", "description": ""}
-            out.append(Query(pending["id"], line, pending["expected"], pending["description"],
-                             pending["kind"]))
-            pending = None
+    for lineno, raw in enumerate(re.split(r"\r\n|\r|\n", _query_file_text(path)), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        m = _ANNOT.match(line)
+        if m is not None:
+            pending = {"id": m.group("id"), "expected": None, "kind": "", "description": ""}
+            desc = []
+            for word in m.group("rest").split():
+                if word.startswith("expected="):
+                    val = word.split("=", 1)[1]
+                    if val not in ("holds", "fails", "none"):
+                        raise ModelError(f"line {lineno}: expected= must be holds or fails",
+                                         f"query file {path}")
+                    pending["expected"] = None if val == "none" else val
+                elif word.startswith("kind="):
+                    pending["kind"] = word.split("=", 1)[1]
+                else:
+                    desc.append(word)
+            pending["description"] = " ".join(desc)
+            continue
+        if line.startswith("//"):
+            continue
+        if "//" in line:
+            line = line.split("//", 1)[0].strip()
+        if pending is None:
+            pending = {"id": f"Q{lineno}", "expected": None, "kind": "", "description": ""}
+        out.append(Query(pending["id"], line, pending["expected"], pending["description"],
+                         pending["kind"]))
+        pending = None
     return out

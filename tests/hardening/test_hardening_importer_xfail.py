@@ -323,3 +323,32 @@ def test_moderate_nesting_is_still_read(tmp_path):
                                    update="n = (" + "+".join(["n"] * n) + ") % 10"))
     assert net.templates[0].edges[0].label().startswith("A -> B {x >= 1;")
     assert str(parse_query("E<> " + "(" * n + "P.B" + ")" * n, net)) == "E<> P.B"
+
+
+@pytest.mark.parametrize("case", ["missing", "directory", "not-utf8", "nul"])
+def test_unreadable_query_files_are_model_errors(tmp_path, case):
+    from verification.queries import load_query_file
+
+    f = tmp_path / "q.q"
+    if case == "directory":
+        f.mkdir()
+    elif case == "not-utf8":
+        f.write_bytes(b"E<> P.B\n\xc3\x28\n")
+    elif case == "nul":
+        f.write_bytes(b"E<> P.B\nE<> P.A\x00\n")
+    with pytest.raises(ModelError) as info:
+        load_query_file(str(f))
+    assert str(f) in str(info.value)
+    if case == "nul":
+        assert "line 2" in str(info.value)
+
+
+def test_utf16_and_bom_query_files_are_read(tmp_path):
+    from verification.queries import load_query_file
+
+    f = tmp_path / "q.q"
+    f.write_text("// @id R1 expected=holds\r\nE<> P.B\r\n", encoding="utf-16")
+    assert [(q.id, q.formula, q.expected) for q in load_query_file(str(f))] == [
+        ("R1", "E<> P.B", "holds")]
+    f.write_bytes(b"\xef\xbb\xbfE<> P.B\n")
+    assert [q.formula for q in load_query_file(str(f))] == ["E<> P.B"]
