@@ -21,14 +21,14 @@ from pathlib import Path
 # this folder holds bench/plants.py, which would shadow the plants package
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
 
-import numpy as np
+import numpy as np  # noqa: E402  (after the sys.path fix above)
 
-from plants.learning.config import load_config
-from plants.learning.dataset import build_transient_dataset, load_dataset
-from plants.learning.optimise import batched_sa, scipy_de, scipy_dual_annealing
-from plants.learning.problems import TransientProblem
-from plants.learning.sampling import sample_scenarios
-from plants.learning.train import train_transient_predictor, write_predictor
+from plants.learning.config import load_config  # noqa: E402
+from plants.learning.dataset import build_transient_dataset, load_dataset  # noqa: E402
+from plants.learning.optimise import batched_sa, scipy_de, scipy_dual_annealing  # noqa: E402
+from plants.learning.problems import TransientProblem  # noqa: E402
+from plants.learning.sampling import sample_scenarios  # noqa: E402
+from plants.learning.train import train_transient_predictor, write_predictor  # noqa: E402
 
 
 def one_scenario(cfg: dict, idx: int) -> None:

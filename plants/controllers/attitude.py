@@ -168,7 +168,7 @@ def smc_attitude_c(
 
 
 # the kernels above call qmul_c by name; bind it for the pure-Python path
-from ..quaternion import qmul_c
+from ..quaternion import qmul_c  # noqa: E402
 
 
 def _prepare(

@@ -39,7 +39,7 @@ def test_smc_enforces_paper_sliding_dynamics(rng) -> None:
         x = np.concatenate([q, w])[None]
         h = 1e-6
         # target moves with q̇_f = ½ q_f ⊗ ω_f; the plant with the same torque
-        x1 = rk4_step(lambda t, x: attitude_rhs(x, tau[None], J_NOMINAL), 0.0, x, h)
+        x1 = rk4_step(lambda t, x, tau=tau: attitude_rhs(x, tau[None], J_NOMINAL), 0.0, x, h)
         qf1 = Q.normalize(qf + h * Q.qdot(qf, wf))
         sdot = (ctrl.surface(x1[0, :4], x1[0, 4:], qf1, wf) - ctrl.surface(q, w, qf, wf)) / h
         s = ctrl.surface(q, w, qf, wf)

@@ -69,7 +69,8 @@ def test_damping_dissipative(nu) -> None:
         assert val > 0
 
 
-def _free_rhs(p, vc=np.zeros(3)):
+def _free_rhs(p, vc=None):
+    vc = np.zeros(3) if vc is None else vc
     return lambda t, x: auv_rhs(t, x, np.zeros((x.shape[0], 6)), vc, p)
 
 
