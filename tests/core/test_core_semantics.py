@@ -448,13 +448,8 @@ def test_target_invariant_must_hold_after_resets():
                                                                    ("P.reset_y",)}
 
 
-def test_initial_state_violating_its_invariant_has_no_initial_state():
-    net = NetworkBuilder("bad")
-    t = net.template("T")
-    x = t.clock("x")
-    t.location("L0", initial=True, invariant=x < 0)
-    net.process("P", t)
-    assert ConcreteSemantics(System(net.build())).initial_states() == []
+def test_initial_state_violating_its_invariant_has_no_initial_state(bad_initial_net):
+    assert ConcreteSemantics(System(bad_initial_net)).initial_states() == []
 
 
 def test_out_of_range_assignment_raises_range_error():

@@ -126,14 +126,9 @@ def test_no_delay_while_an_urgent_sync_is_enabled():
     sup.delay(1)
 
 
-def test_initial_state_violating_its_invariant():
-    net = NetworkBuilder("bad")
-    t = net.template("T")
-    x = t.clock("x")
-    t.location("L0", initial=True, invariant=x < 0)
-    net.process("P", t)
+def test_initial_state_violating_its_invariant(bad_initial_net):
     with pytest.raises(SupervisorError, match="initial state violates an invariant"):
-        Supervisor(net.build())
+        Supervisor(bad_initial_net)
 
 
 def test_epsilon_must_be_positive():

@@ -25,21 +25,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 # ---- small models ---------------------------------------------------------------------------
 
 
-def timer_model(lo: int = 1, hi: int = 100, limit: int = 40):
-    """``A[] !P.Bad`` holds iff ``T <= limit`` (Bad needs ``limit < x <= T``)."""
-    net = NetworkBuilder("timer")
-    T = net.parameter("T", lo, hi, default=10)
-    t = net.template("Tm")
-    x = t.clock("x")
-    t.location("A", invariant=x <= T, initial=True)
-    t.location("Done")
-    t.location("Bad")
-    t.edge("A", "Done", guard=x >= T, reset=[x], name="done")
-    t.edge("A", "Bad", guard=x > limit, name="bad")
-    net.process("P", t)
-    return net.build()
-
-
 def sync_model():
     """Urgent, committed, binary and broadcast synchronisation in one network.
 
@@ -229,8 +214,8 @@ def test_sync_semantics():
         assert a.holds == b.holds, q
 
 
-def test_deadlock_query():
-    net = timer_model()
+def test_deadlock_query(make_timer):
+    net = make_timer()
     r = smt.check(net, "E<> deadlock", {"T": 10})
     assert r.status == PROVED and r.trace[-1].locations["P"] in ("Done", "Bad")
     r = smt.check(get_model("vtxo"), "A[] (deadlock imply Mission.End)", {"u1": 60, "u2": 48,
@@ -241,8 +226,8 @@ def test_deadlock_query():
 # ---- parameters -------------------------------------------------------------------------------
 
 
-def test_symbolic_parameters_counterexample_picks_values():
-    net = timer_model()
+def test_symbolic_parameters_counterexample_picks_values(make_timer):
+    net = make_timer()
     r = smt.check(net, "A[] !P.Bad")  # T symbolic in [1, 100]
     assert r.status == VIOLATED and r.stats["params"]["T"] > 40
     assert replay(net, r.stats["params"], r.trace).ok
@@ -442,9 +427,9 @@ def test_answers_are_deterministic():
         assert doc(a) == doc(b), q
 
 
-def test_bmc_exhaustion_is_a_checked_proof():
+def test_bmc_exhaustion_is_a_checked_proof(make_timer):
     """Every run of the timer model has at most one step: BMC alone sees everything."""
-    net = timer_model()
+    net = make_timer()
     r = smt.check(net, "A[] !P.Bad", {"T": 30}, engine="bmc")
     assert r.status == PROVED and r.stats["exhausted_at"] >= 2
     assert r.certificate["kind"] == "exhaustive" and r.certificate["recheck"]["ok"]

@@ -7,33 +7,12 @@ import json
 import pytest
 
 from tafsm.dsl import NetworkBuilder
-from tafsm.expr import And
 from tafsm.missions import get_model
 from tafsm.runtime import replay
 from verification import certificates
 from verification.evidence import TraceStep
 from verification.smt import SynthResult, synth
 from verification.smt.engine import SMTUsageError
-
-
-def window_model(bad_lo: int = 40, bad_hi: int | None = None):
-    """``A[] !P.Bad`` fails iff ``bad_lo < T`` (and ``T <= bad_hi`` when given).
-
-    ``A`` lasts exactly ``T`` (invariant ``x <= T``, guard ``x >= T``); ``Bad`` needs
-    ``x > bad_lo`` while in ``A`` and, with ``bad_hi``, a second timer ``T <= bad_hi``.
-    """
-    net = NetworkBuilder("window")
-    T = net.parameter("T", 1, 100, default=10)
-    t = net.template("W")
-    x = t.clock("x")
-    t.location("A", invariant=x <= T, initial=True)
-    t.location("Done")
-    t.location("Bad")
-    t.edge("A", "Done", guard=x >= T, reset=[x], name="done")
-    guard = x > bad_lo if bad_hi is None else And(x > bad_lo, T <= bad_hi)
-    t.edge("A", "Bad", guard=guard, name="bad")
-    net.process("P", t)
-    return net.build()
 
 
 def _check_evidence(res: SynthResult, net):
@@ -48,8 +27,8 @@ def _check_evidence(res: SynthResult, net):
             assert chk.ok, eid
 
 
-def test_single_bound_interval():
-    net = window_model(40)
+def test_single_bound_interval(make_timer):
+    net = make_timer(40, name="window")
     res = synth(net, "A[] !P.Bad", ["T"], time_limit=60)
     assert res.intervals == [[1, 40]] and res.complete
     (o,) = res.outside
@@ -61,8 +40,8 @@ def test_single_bound_interval():
     _check_evidence(res, net)
 
 
-def test_union_of_intervals():
-    net = window_model(40, 60)  # unsafe exactly for T in [41, 60]
+def test_union_of_intervals(make_timer):
+    net = make_timer(40, 60, name="window")  # unsafe exactly for T in [41, 60]
     res = synth(net, "A[] !P.Bad", ["T"], time_limit=90)
     assert res.intervals == [[1, 40], [61, 100]] and res.complete
     lo, hi = res.outside
@@ -71,8 +50,8 @@ def test_union_of_intervals():
     _check_evidence(res, net)
 
 
-def test_serialisation_and_digest():
-    net = window_model(40)
+def test_serialisation_and_digest(make_timer):
+    net = make_timer(40, name="window")
     a = synth(net, "A[] !P.Bad", ["T"], time_limit=60)
     b = synth(net, "A[] !P.Bad", ["T"], time_limit=60)
     doc = json.loads(a.dumps())
