@@ -164,6 +164,13 @@ def train_mlp(
     off = np.asarray(floors, dtype=np.float64)
     if off.shape != (n_out,):
         raise ValueError(f"floors must have {n_out} entries")
+    # The network stores float32: a positive floor is rounded *up* to the next float32 above
+    # it, so a strict bound such as the paper's 0.01 < k holds for the stored network (the
+    # float32 nearest 0.01 is 0.0099999998, below the bound).
+    off32 = off.astype(np.float32)
+    off32 = np.where((off > 0) & (off32.astype(np.float64) <= off),
+                     np.nextafter(off32, np.float32(np.inf)), off32)
+    off = off32.astype(np.float64)
     rng = np.random.default_rng([int(seed), 7])
     perm = rng.permutation(n)
     n_test = round(test_fraction * n)

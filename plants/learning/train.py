@@ -30,7 +30,8 @@ __all__ = ["load_npz", "science_floors", "train_any", "train_science_predictor",
 def transient_floors(cfg: dict[str, Any]) -> list[float]:
     """``output_offset`` of the transient predictor: ``[0, 0, k_lo, k_lo, T_lo]``.
 
-    So ``k1, k2 ≥ k_lo = 0.01 > 0`` and ``T ≥ T_lo = 7.2 s`` for any input, by construction.
+    So ``k1, k2 > k_lo = 0.01`` and ``T > T_lo = 7.2 s`` for any input, by construction (the
+    stored float32 floors are the next float32 above ``k_lo`` and ``T_lo``).
     """
     t = cfg["transient"]
     return [0.0, 0.0, t["k_lo"], t["k_lo"], t["T_lo"]]

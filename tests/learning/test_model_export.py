@@ -68,8 +68,10 @@ def test_onnx_matches_torch_and_numpy(example_model) -> None:
 def test_gains_positive_for_any_input(example_model, x) -> None:
     w = load_npz(example_model.npz)
     y = w.predict(x)
-    assert y[2] >= 0.01 - 1e-7 and y[3] >= 0.01 - 1e-7  # k1, k2 >= k_lo > 0
-    assert y[4] >= 7.2 - 1e-5 and np.all(y >= -1e-7)
+    # the paper's strict bounds 0.01 < k and 7.2 s < T hold by construction (float32 floors
+    # rounded up), which is what the certification proves against
+    assert y[2] > 0.01 and y[3] > 0.01
+    assert y[4] > 7.2 and np.all(y >= 0.0)
 
 
 def test_same_seed_same_bytes(example_model, tmp_path) -> None:
