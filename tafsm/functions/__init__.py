@@ -49,6 +49,7 @@ from .ast import (
     INT_MAX,
     INT_MIN,
     LOOP_CAP,
+    MAX_SHIFT,
     FAssign,
     FBin,
     FCall,
@@ -81,6 +82,7 @@ from .text import fexpr_text
 
 __all__ = [
     "LOOP_CAP",
+    "MAX_SHIFT",
     "INT_MIN",
     "INT_MAX",
     "FType",

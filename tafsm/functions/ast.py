@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 __all__ = [
-    "LOOP_CAP", "INT_MIN", "INT_MAX", "FType", "FParam", "FExpr", "FNum", "FLocal", "FModel",
+    "LOOP_CAP", "MAX_SHIFT", "INT_MIN", "INT_MAX", "FType", "FParam", "FExpr", "FNum", "FLocal", "FModel",
     "FIndex", "FUn", "FBin", "FCond", "FAssign", "FIncDec", "FCall", "FStmt", "SBlock",
     "SLocal", "SExpr", "SIf", "SWhile", "SDo", "SFor", "SRange", "SReturn", "FunctionDef",
     "writes_model", "CMP_OPS", "LOGIC_OPS", "ARITH_OPS", "COMPOUND",
@@ -24,6 +24,11 @@ __all__ = [
 #: Iterations a loop without a static bound may run (per execution of the loop) before the
 #: interpreter raises :class:`~tafsm.errors.SemanticsError`.
 LOOP_CAP = 65536
+
+#: The largest left-shift count evaluated: ``1 << 100000000000`` would need gigabytes, so a
+#: larger count raises :class:`~tafsm.errors.SemanticsError` (no bounded variable can hold
+#: the result anyway).
+MAX_SHIFT = 1024
 
 #: UPPAAL's range of a plain ``int``.
 INT_MIN, INT_MAX = -32768, 32767

@@ -8,9 +8,10 @@ from collections.abc import Callable
 from typing import Any
 
 from ..errors import ModelError, RangeError, SemanticsError
-from ..expressions.carith import c_arith as _arith
+from ..expressions.carith import c_arith as _c_arith
 from ..expressions.carith import c_compare as _cmp
 from .ast import (
+    MAX_SHIFT,
     CMP_OPS as _CMP,
     COMPOUND as _COMPOUND,
     LOOP_CAP,
@@ -326,6 +327,13 @@ def _function(fn: FunctionDef, ctx: _Ctx) -> Callable[[Any, list[Any]], Any]:
     ctx.functions[id(fn)] = run
     ctx.fn_objs[id(fn)] = fn
     return run
+
+
+def _arith(op: str, a: int, b: int) -> int:
+    """:func:`~tafsm.expressions.carith.c_arith`, refusing shifts beyond :data:`MAX_SHIFT`."""
+    if op == "<<" and b > MAX_SHIFT and a != 0:
+        raise SemanticsError(f"shift count {b} in '{a} << {b}' exceeds {MAX_SHIFT}")
+    return _c_arith(op, a, b)
 
 
 StmtFn = Callable[[Any, list[Any]], "_Ret | None"]

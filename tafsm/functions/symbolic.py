@@ -14,6 +14,7 @@ from ..expressions.intervals import TOP
 from ..expressions.z3terms import Leaf, Translator
 from .ast import (
     LOOP_CAP,
+    MAX_SHIFT,
     CMP_OPS as _CMP,
     COMPOUND as _COMPOUND,
     LOGIC_OPS as _LOGIC,
@@ -389,6 +390,9 @@ class SymbolicEnv:
             k = self._concrete(b)
             if k is not None:
                 if k < 0:
+                    return z3.IntVal(0)
+                if op == "<<" and k > MAX_SHIFT:  # the interpreter raises unless a == 0
+                    self._fail_unless(a == 0)
                     return z3.IntVal(0)
                 return a * (2 ** k) if op == "<<" else a / (2 ** k)  # z3 div: floor for > 0
             self._exact_unless(b <= 62)  # a symbolic count: enumerated up to 62

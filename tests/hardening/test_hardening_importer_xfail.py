@@ -352,3 +352,19 @@ def test_utf16_and_bom_query_files_are_read(tmp_path):
         ("R1", "E<> P.B", "holds")]
     f.write_bytes(b"\xef\xbb\xbfE<> P.B\n")
     assert [q.formula for q in load_query_file(str(f))] == ["E<> P.B"]
+
+
+@pytest.mark.parametrize("engine", ["zones", "smt"])
+def test_a_huge_shift_at_run_time_is_a_semantics_error(tmp_path, engine):
+    """``k << 10^11`` with ``k`` a variable: no constant folding refuses it, and computing it
+    would need gigabytes; the interpreter raises and the SMT encoding agrees (UNKNOWN)."""
+    f = tmp_path / "sh.xml"
+    f.write_text(model_xml(fn="int f() { int k = 1; return (k &lt;&lt; 100000000000) % 10; }",
+                           update="n = f()"))
+    p = _bounded(f"""
+        from tafsm.io.uppaal import load_uppaal
+        from verification.check import check
+        r = check(load_uppaal({str(f)!r}), "E<> P.B", engine={engine!r})
+        print("STATUS", r.status)
+    """, 30, mem_mib=1500)
+    assert "STATUS UNKNOWN" in p.stdout, (p.stdout[-300:], p.stderr[-300:])
