@@ -53,8 +53,9 @@ from .ast import (
 
 __all__ = ["parse_query", "parse_formula", "const_value", "load_query_file"]
 
-#: The most values a ``forall``/``exists``/``sum`` quantifier is expanded over.
-MAX_QUANTIFIER_RANGE = 100_000
+#: The most values a ``forall``/``exists``/``sum`` quantifier is expanded over (the bound the
+#: importer uses for quantifiers in labels and for ``select``).
+MAX_QUANTIFIER_RANGE = 4096
 #: The widest constant folded (bits): ``1 << 100000000000`` is refused, not computed.
 MAX_CONST_BITS = 1024
 #: The recursion limit while parsing a query (some 200 levels of parentheses).
