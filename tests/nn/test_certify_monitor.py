@@ -131,3 +131,23 @@ def test_cli_nn_certify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     assert main([*base, "--net", str(tmp_path / "ok.npz"), "--domain", str(tmp_path / "dom.json"),
                  "--out", str(tmp_path / "o4")]) == 2
     assert "17 entries" in capsys.readouterr().err
+
+
+def test_a_certificate_with_no_proved_box_always_falls_back(tmp_path):
+    """A certification that proved nothing is still a valid certificate: the monitor loads it
+    and never uses a prediction (found with the example f_θ, whose T exceeds 72 s)."""
+
+    import numpy as np
+
+    from verification.nn.monitor import EnvelopeMonitor
+    from verification.nn.network import Layer, ReluNetwork
+
+    rng = np.random.default_rng(0)
+    net = ReluNetwork([Layer(rng.normal(size=(4, 3)), rng.normal(size=4), True),
+                       Layer(rng.normal(size=(5, 4)), rng.normal(size=5), True)])
+    cert = {"format": "tafsm-nn-certificate/1", "network_sha256": net.digest(),
+            "u2_interval": [8, 72], "outputs": {"k1": 2, "k2": 3, "T": 4}, "proved_boxes": []}
+    mon = EnvelopeMonitor(net, cert, {"k1": 0.1, "k2": 0.4, "T": 48.0})
+    d = mon.decide(np.zeros(3))
+    assert not d.use_prediction and d.values["T"] == 48.0
+    assert "outside every certified box" in d.reason

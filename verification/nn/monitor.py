@@ -94,10 +94,12 @@ class EnvelopeMonitor:
             self.u2 = (int(certificate["u2_interval"][0]), int(certificate["u2_interval"][1]))
             self.idx = {k: int(v) for k, v in certificate["outputs"].items()}
             boxes = certificate["proved_boxes"]
-            self.lo = np.array([b["lo"] for b in boxes], dtype=float).reshape(len(boxes), -1)
-            self.hi = np.array([b["hi"] for b in boxes], dtype=float).reshape(len(boxes), -1)
-            self.olo = np.array([b["out_lo"] for b in boxes], dtype=float).reshape(len(boxes), -1)
-            self.ohi = np.array([b["out_hi"] for b in boxes], dtype=float).reshape(len(boxes), -1)
+            # no proved box is a valid certificate: every input then falls back
+            shapes = {"lo": net.n_in, "hi": net.n_in, "out_lo": net.n_out, "out_hi": net.n_out}
+            arr = {k: np.array([b[k] for b in boxes], dtype=float).reshape(len(boxes), n)
+                   for k, n in shapes.items()}
+            self.lo, self.hi, self.olo, self.ohi = arr["lo"], arr["hi"], arr["out_lo"], \
+                arr["out_hi"]
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise NNError(f"certificate: malformed ({exc})") from None
         for key in ("k1", "k2", "T"):
