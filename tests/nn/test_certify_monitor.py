@@ -136,7 +136,6 @@ def test_cli_nn_certify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
 def test_a_certificate_with_no_proved_box_always_falls_back(tmp_path):
     """A certification that proved nothing is still a valid certificate: the monitor loads it
     and never uses a prediction (found with the example f_θ, whose T exceeds 72 s)."""
-
     import numpy as np
 
     from verification.nn.monitor import EnvelopeMonitor

@@ -232,7 +232,7 @@ def _quantifier(net: Any, formula: str) -> str | None:
     from verification.queries import parse_query
 
     try:
-        return parse_query(formula, net).kind
+        return str(parse_query(formula, net).kind)
     except TafsmError:
         return None
 
