@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["available", "marabou_check"]
+__all__ = ["available", "marabou_check", "marabou_network"]
 
 
 def available() -> tuple[bool, str]:
@@ -22,8 +22,48 @@ def available() -> tuple[bool, str]:
     return True, ""
 
 
-def marabou_check(onnx_path: str, vnnlib_path: str, timeout: int = 60) -> dict[str, Any]:
-    """Run Marabou on ``onnx_path`` / ``vnnlib_path``; ``{"status", "raw"}``.
+def _affine(ops: list[tuple[str, Any]], n: int) -> tuple[Any, Any]:
+    """The elementwise ops ``ops`` (``sub, div, mul, add`` in order) as ``a * x + c``."""
+    import numpy as np
+
+    a, c = np.ones(n), np.zeros(n)
+    for op, v in ops:
+        v = np.asarray(v, dtype=float)
+        if op == "sub":
+            c = c - v
+        elif op == "add":
+            c = c + v
+        elif op == "mul":
+            a, c = a * v, c * v
+        elif op == "div":
+            a, c = a / v, c / v
+    return a, c
+
+
+def marabou_network(net: Any) -> Any:
+    """The same function as ``net`` with only affine layers and ReLUs, which Marabou's ONNX
+    parser reads (it has no ``Div`` and needs equal shapes in elementwise operations): the
+    input normalisation is folded into the first layer, the output scaling becomes one more
+    linear layer.  Folding re-rounds the weights, so a property within float32 rounding of the
+    network's bound can differ; the cross-check is for properties away from that margin."""
+    import numpy as np
+
+    from .network import Layer, ReluNetwork
+
+    layers = list(net.layers)
+    a, c = _affine(list(net.pre), net.n_in)
+    first = layers[0]
+    layers[0] = Layer(first.W * a[None, :], first.b + first.W @ c, first.relu, first.name)
+    if net.post:
+        m, d = _affine(list(net.post), net.n_out)
+        layers.append(Layer(np.diag(m), d, False, "post"))
+    return ReluNetwork(layers)
+
+
+def marabou_check(net_or_onnx: Any, vnnlib_path: str, timeout: int = 60) -> dict[str, Any]:
+    """Run Marabou on a network (a :class:`~verification.nn.network.ReluNetwork`, written for
+    Marabou by :func:`marabou_network`, or an ONNX path given as is) and a VNN-LIB property;
+    ``{"status", "raw"}``.
 
     Raises
     ------
@@ -33,11 +73,22 @@ def marabou_check(onnx_path: str, vnnlib_path: str, timeout: int = 60) -> dict[s
     ok, why = available()
     if not ok:
         raise RuntimeError(why)
+    import os
+    import tempfile
+
     from maraboupy import Marabou
 
-    net = Marabou.read_onnx(onnx_path)
+    from .onnx_io import save_onnx
+
+    if isinstance(net_or_onnx, str):
+        net = Marabou.read_onnx(net_or_onnx)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "marabou.onnx")
+            save_onnx(marabou_network(net_or_onnx), path)
+            net = Marabou.read_onnx(path)
     opts = Marabou.createOptions(timeoutInSeconds=timeout, verbosity=0)
     res = net.solve(propertyFilename=vnnlib_path, options=opts)
-    raw = res[0] if isinstance(res, tuple) else res
+    raw = res[0] if isinstance(res, (tuple, list)) else res  # maraboupy 2.x: a list
     status = {"sat": "VIOLATED", "unsat": "PROVED"}.get(str(raw).lower(), "UNKNOWN")
     return {"status": status, "raw": str(raw)}

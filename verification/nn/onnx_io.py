@@ -188,7 +188,11 @@ def save_onnx(net: ReluNetwork, path: str, opset: int = 13) -> None:
 
     for k, (op, v) in enumerate(net.pre):
         out = f"pre{k}"
-        nodes.append(helper.make_node(op.capitalize(), [cur, const(f"pre{k}_c", v)], [out]))
+        # constants shaped [1, n] like the tensor they act on (Marabou's parser needs equal
+        # shapes for elementwise operations; ONNX broadcasting makes it the same function)
+        nodes.append(helper.make_node(op.capitalize(), [cur, const(f"pre{k}_c",
+                                                                   np.reshape(v, (1, -1)))],
+                                      [out]))
         cur = out
     for k, L in enumerate(net.layers):
         out = f"gemm{k}"
@@ -200,7 +204,9 @@ def save_onnx(net: ReluNetwork, path: str, opset: int = 13) -> None:
             cur = f"relu{k}"
     for k, (op, v) in enumerate(net.post):
         out = f"post{k}"
-        nodes.append(helper.make_node(op.capitalize(), [cur, const(f"post{k}_c", v)], [out]))
+        nodes.append(helper.make_node(op.capitalize(), [cur, const(f"post{k}_c",
+                                                                    np.reshape(v, (1, -1)))],
+                                      [out]))
         cur = out
     nodes.append(helper.make_node("Identity", [cur], ["y"]))
     graph = helper.make_graph(
