@@ -263,7 +263,8 @@ def _quiet_half_built_z3_contexts() -> None:
     """An interrupt that lands inside ``z3.Context.__init__`` leaves an object whose
     ``__del__`` fails later with AttributeError ('owner'); Python prints that as "Exception
     ignored ... Traceback".  It is harmless (the context was never created): drop exactly that
-    report and pass every other one on."""
+    report.  An interrupt that lands inside a finaliser cannot propagate from there: it is
+    raised again in the main thread.  Every other report is passed on."""
     previous = sys.unraisablehook
     if getattr(previous, "_tafsm", False):
         return
@@ -273,6 +274,14 @@ def _quiet_half_built_z3_contexts() -> None:
         if isinstance(u.exc_value, AttributeError) and \
                 getattr(obj, "__qualname__", "") == "Context.__del__" and \
                 getattr(obj, "__module__", "") == "z3.z3":
+            return
+        if isinstance(u.exc_value, KeyboardInterrupt) and \
+                getattr(obj, "__qualname__", "").endswith("__del__"):
+            # our own interrupt landed in a finaliser (z3's AstRef.__del__), where Python can
+            # only print it: raise it again in the main thread, at the next safe point
+            import _thread
+
+            _thread.interrupt_main()
             return
         previous(u)
 

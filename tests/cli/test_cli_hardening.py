@@ -186,7 +186,7 @@ def test_run_trace_is_replayable_and_undelivered_events_are_reported(capsys, tmp
     assert code == 0 and "accuracy_lost at t=9000000 was not delivered" in out
 
 
-def test_stdout_to_dev_full_and_a_closed_pipe():
+def test_stdout_to_dev_full_and_a_closed_pipe(tmp_path):
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     with open("/dev/full", "w") as full:
@@ -194,7 +194,20 @@ def test_stdout_to_dev_full_and_a_closed_pipe():
                            stdout=full, stderr=subprocess.PIPE, text=True, timeout=TIMEOUT,
                            check=False)
     assert p.returncode == 2 and "standard output" in p.stderr and "Traceback" not in p.stderr
-    p = subprocess.Popen([sys.executable, "-m", "tafsm", "show", "vtxo", "--json"],
+    # an output far larger than the pipe's buffer (64 KiB: ~1 MB here), so the writer must
+    # meet the closed pipe whatever the timing (vtxo's 19 KB can be written whole first)
+    model = tmp_path / "chain.py"
+    model.write_text(
+        "from tafsm import NetworkBuilder\n"
+        "net = NetworkBuilder('chain')\n"
+        "t = net.template('T')\n"
+        "for i in range(2000):\n"
+        "    t.location(f'L{i}', initial=(i == 0))\n"
+        "for i in range(1999):\n"
+        "    t.edge(f'L{i}', f'L{i + 1}')\n"
+        "net.process('P', t)\n"
+        "network = net.build()\n")
+    p = subprocess.Popen([sys.executable, "-m", "tafsm", "show", str(model), "--json"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     assert p.stdout.read(10)
     p.stdout.close()
@@ -214,10 +227,16 @@ def _interrupt_after(seconds, *argv):
     return p.returncode, out, err
 
 
-def test_ctrl_c_during_a_z3_call_is_no_verdict():
-    # the SMT engine needs far more than 4 s for this query on vtxo (BMC to depth ~25)
-    code, out, err = _interrupt_after(4, "check", "vtxo", "--engine", "smt", "--query",
-                                      "E<> Mission.End", "--query", "A[] not deadlock")
+def test_ctrl_c_during_a_z3_call_is_no_verdict(tmp_path):
+    # Z3 needs far more than 4 s for the deadlock proof on Fischer N = 8 (8 s at N = 6 on a
+    # quiet machine), so the interrupt lands inside a Z3 call and the second query never
+    # starts; vtxo's E<> Mission.End is no longer slow enough (it now takes ~3 s)
+    from tafsm.models.fischer import mutex_query
+
+    model = tmp_path / "fischer8.py"
+    model.write_text("from tafsm.models.fischer import build\nnetwork = build(8)\n")
+    code, out, err = _interrupt_after(4, "check", str(model), "--engine", "smt", "--query",
+                                      "A[] not deadlock", "--query", mutex_query(8))
     assert code == 130, (out, err)
     assert "Traceback" not in err and "BOUNDED" not in out and "PROVED" not in out
     assert out.count("interrupted") == 2
