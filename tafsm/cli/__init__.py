@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import ModelError, SemanticsError, SupervisorError, TafsmError
+from ..errors import InternalError, ModelError, SemanticsError, SupervisorError, TafsmError
 from ._common import (
     EXIT_FAIL,
     EXIT_INTERNAL,
@@ -22,7 +22,6 @@ from ._common import (
     EXIT_OK,
     EXIT_PIPE,
     EXIT_USAGE,
-    INTERNAL_ERRORS,
     Budget,
     UsageError,
 )
@@ -137,7 +136,7 @@ def _main(argv: Sequence[str] | None) -> int:
         print(f"tafsm: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
     except TafsmError as exc:
-        if type(exc).__name__ in INTERNAL_ERRORS:
+        if isinstance(exc, InternalError):
             return _internal(exc)
         print(f"tafsm: {type(exc).__name__}: {exc}", file=sys.stderr)
         return EXIT_USAGE

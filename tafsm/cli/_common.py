@@ -23,11 +23,11 @@ from collections.abc import Sequence
 from types import TracebackType
 from typing import Any
 
-from ..errors import InternalError, TafsmError
+from ..errors import TafsmError
 from ..ir import Network
 
 __all__ = ["EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_INTERNAL", "EXIT_INTERRUPTED",
-           "EXIT_PIPE", "INTERNAL_ERRORS", "UsageError", "Budget", "parse_params", "load_model",
+           "EXIT_PIPE", "UsageError", "Budget", "parse_params", "load_model",
            "print_json", "write_text", "atomic_write", "new_file_mode", "check_output_dir",
            "check_output_file", "safe_filename", "seconds", "positive_int", "mebibytes"]
 
@@ -35,27 +35,6 @@ EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130
 EXIT_PIPE = 141
-
-class _InternalErrorNames:
-    """The names of the subclasses of :class:`tafsm.errors.InternalError`, for the callers
-    that test ``type(exc).__name__ in INTERNAL_ERRORS`` (``isinstance(exc, InternalError)``
-    is the direct test); looked up when asked, so engines imported later are included."""
-
-    def __contains__(self, name: object) -> bool:
-        todo: list[type] = [InternalError]
-        while todo:
-            cls = todo.pop()
-            if cls.__name__ == name:
-                return True
-            todo.extend(cls.__subclasses__())
-        return False
-
-
-#: Project errors that are bugs, never answers nor usage errors (every
-#: :class:`~tafsm.errors.InternalError`): ``tafsm`` exits 3 with "internal error, please
-#: report it", and a check never reports them as UNKNOWN.
-INTERNAL_ERRORS = _InternalErrorNames()
-
 
 class UsageError(TafsmError):
     """A command line that cannot be carried out as given (exit code 2)."""

@@ -11,13 +11,12 @@ import time
 from typing import Any
 
 from .. import __version__
-from ..errors import ModelError
+from ..errors import InternalError, ModelError
 from ..ir import Network
 from ._common import (
     EXIT_FAIL,
     EXIT_INTERRUPTED,
     EXIT_OK,
-    INTERNAL_ERRORS,
     Budget,
     UsageError,
     atomic_write,
@@ -392,8 +391,8 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
     """Check each query in turn under ``budget``; what the budget stops is UNKNOWN with the
     reason (``interrupted``, wall-clock, memory), never the engine's partial answer.
 
-    Engine errors that are bugs (``INTERNAL_ERRORS``, or any exception outside the project's
-    error tree) propagate: the command fails with exit 3.  A :class:`~tafsm.errors.ModelError`
+    Engine errors that are bugs (:class:`~tafsm.errors.InternalError`, or any exception
+    outside the project's error tree) propagate: the command fails with exit 3.  A :class:`~tafsm.errors.ModelError`
     propagates too (exit 2).  Other project errors (the model raises during the search, an
     unsupported construct) are UNKNOWN with the error as the reason.
     """
@@ -435,7 +434,7 @@ def run_queries(net: Network, queries: list[Any], params: dict[str, int], engine
                 except ModelError:
                     raise
                 except TafsmError as exc:
-                    if type(exc).__name__ in INTERNAL_ERRORS:
+                    if isinstance(exc, InternalError):
                         raise
                     r = Result(q.formula, UNKNOWN, engine, reason=f"{type(exc).__name__}: {exc}")
                 if budget.tripped is not None:  # it ran while the budget tripped: not an answer

@@ -6,7 +6,6 @@ from __future__ import annotations
 import pytest
 
 from tafsm.cli import main
-from tafsm.cli._common import INTERNAL_ERRORS
 from tafsm.errors import BudgetExceeded, InternalError, ModelError, TafsmError, UsageError
 
 
@@ -18,10 +17,10 @@ def test_the_engines_bug_classes_are_internal_errors():
     from verification.zg.trace import ConcretisationError
 
     for cls in (ConcretisationError, TraceReplayBug, EngineDisagreement):
-        assert issubclass(cls, InternalError) and cls.__name__ in INTERNAL_ERRORS
+        assert issubclass(cls, InternalError)
     assert issubclass(StateLimitExceeded, BudgetExceeded)
     assert not issubclass(StateLimitExceeded, InternalError)
-    assert "StateLimitExceeded" not in INTERNAL_ERRORS and "ModelError" not in INTERNAL_ERRORS
+    assert not issubclass(ModelError, InternalError)
     assert issubclass(SMTUsageError, UsageError) and issubclass(UsageError, ModelError)
     assert issubclass(InternalError, TafsmError) and issubclass(BudgetExceeded, TafsmError)
 
