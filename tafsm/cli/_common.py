@@ -333,6 +333,8 @@ class Budget:
         if why == "timeout":
             return f"wall-clock budget exhausted (--timeout {self.wall:g} s)"
         if why == "memory":
+            if self.max_memory_mib is None:  # a MemoryError without --max-memory
+                return f"memory: out of memory (peak {self.peak_mib:.0f} MiB)"
             return (f"memory: resident memory above --max-memory {self.max_memory_mib:g} MiB "
                     f"(peak {self.peak_mib:.0f} MiB)")
         return "interrupted"

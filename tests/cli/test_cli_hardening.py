@@ -373,3 +373,13 @@ def test_ctrl_c_during_run_keeps_a_replayable_trace(tmp_path):
     assert code == 130 and "Traceback" not in err
     assert oct(trace.stat().st_mode & 0o777) != "0o600"  # an ordinary file, not a temp file's
     assert replay(load_model(str(model)), None, str(trace)).ok
+
+
+def test_a_memory_error_without_a_memory_budget_is_described():
+    """A real MemoryError (no --max-memory given) becomes UNKNOWN("memory: out of memory ...");
+    describing it used to fail on the missing budget (TypeError -> "internal error")."""
+    from tafsm.cli._common import Budget
+
+    b = Budget()
+    assert b.describe("memory").startswith("memory: out of memory")
+    assert "--max-memory 70" in Budget(max_memory_mib=70).describe("memory")
