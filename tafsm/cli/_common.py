@@ -227,7 +227,9 @@ def _interrupt_z3() -> None:
     if z3 is None:
         return
     for obj in gc.get_objects():
-        if isinstance(obj, z3.Context):
+        # type(), not isinstance(): isinstance reads __class__, which some library objects
+        # (torch's deprecated aliases) answer with a warning
+        if type(obj) is z3.Context:
             try:
                 obj.interrupt()
             except Exception:  # noqa: BLE001, S110 - a context being torn down
